@@ -1,0 +1,261 @@
+// The kinematics core: the estimators of Mayagoitia, Nene & Veltink (2002) with the signs
+// of ../shared/docs/sagittal-model.md, written once for any scalar type T (double, float,
+// kinelog::fix_t). Math functions are called unqualified so that a fixed-point type's own
+// sin/cos/atan2 are found by argument-dependent lookup; constants enter through explicit
+// conversions T(x), because a silent double -> fixed conversion is where precision goes.
+//
+// Portable: no exceptions, RTTI or heap; block functions work on caller-owned spans.
+// The equations as implemented and their bounds per type: docs/kinematics.md.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+namespace kinelog::kin {
+
+/// Which leg the strips are on. A left-leg strip is mirrored: its gyro and tangential
+/// accelerometers see the opposite sign of the right-leg convention.
+enum class Leg : std::uint8_t { right, left };
+
+/// Channels of one segment's strip, in capture order.
+enum class StripChannel : std::size_t { t1, r1, t2, r2, gyro };
+inline constexpr std::size_t kStripChannels = 5;
+
+/// One channel: quantity = gain * (volts - offset_v). For an accelerometer the quantity is
+/// specific force in m/s^2 (gain = 1 / sensitivity); for the gyro it is rad/s and gain is
+/// the paper's scale A (its offset term omega_off = -A * offset_v).
+template <class T>
+struct ChannelCalibration {
+    T offset_v{};
+    T gain{};
+};
+
+template <class T>
+struct StripCalibration {
+    std::array<ChannelCalibration<T>, kStripChannels> channel{};
+    constexpr const ChannelCalibration<T>& operator[](StripChannel c) const {
+        return channel[static_cast<std::size_t>(c)];
+    }
+};
+
+/// Calibrated signals of one segment at one instant (right-leg signs).
+template <class T>
+struct StripSample {
+    T t1{};     // tangential specific force at point 1, m/s^2
+    T r1{};     // radial specific force at point 1, m/s^2
+    T t2{};     // at point 2
+    T r2{};
+    T omega{};  // angular velocity, rad/s
+};
+
+/// Calibration applied to one segment's five voltages (order t1, r1, t2, r2, gyro),
+/// then left-leg mirroring.
+template <class T>
+constexpr StripSample<T> calibrate(const StripCalibration<T>& cal, std::span<const T, kStripChannels> volts,
+                                   Leg leg) {
+    auto q = [&](StripChannel c) {
+        const auto& k = cal[c];
+        return k.gain * (volts[static_cast<std::size_t>(c)] - k.offset_v);
+    };
+    StripSample<T> s{q(StripChannel::t1), q(StripChannel::r1), q(StripChannel::t2),
+                     q(StripChannel::r2), q(StripChannel::gyro)};
+    if (leg == Leg::left) {
+        s.t1 = -s.t1;
+        s.t2 = -s.t2;
+        s.omega = -s.omega;
+    }
+    return s;
+}
+
+/// The coefficients of Eq. 2-4 for a strip with points at r1 < r2 (metres from the
+/// proximal joint), computed once so a sample costs multiplications only.
+template <class T>
+struct Extrapolation {
+    T c1{};        // r2 / (r2 - r1)
+    T c2{};        // r1 / (r2 - r1)
+    T inv_span{};  // 1 / (r2 - r1)
+
+    /// From the distances in metres (r2 > r1 > = 0 is the caller's to check).
+    static constexpr Extrapolation from_distances(double r1_m, double r2_m) {
+        const double span = r2_m - r1_m;
+        return {T(r2_m / span), T(r1_m / span), T(1.0 / span)};
+    }
+};
+
+/// Specific force extrapolated to the proximal joint (Eq. 2 and 3):
+/// s0 = (r2 s1 - r1 s2) / (r2 - r1), tangential and radial.
+template <class T>
+struct JointForce {
+    T t{};
+    T r{};
+};
+
+template <class T>
+constexpr JointForce<T> joint_force(const Extrapolation<T>& e, const StripSample<T>& s) {
+    return {e.c1 * s.t1 - e.c2 * s.t2, e.c1 * s.r1 - e.c2 * s.r2};
+}
+
+/// Angular acceleration from the two tangential accelerometers (Eq. 4).
+template <class T>
+constexpr T angular_acceleration(const Extrapolation<T>& e, const StripSample<T>& s) {
+    return (s.t2 - s.t1) * e.inv_span;
+}
+
+/// Inclination from gravity alone (Eq. 7 for one instant): atan2 of the mean tangential
+/// and the mean radial specific force of both points. Valid only when the segment is still.
+template <class T>
+T static_inclination(T mean_t, T mean_r) {
+    using std::atan2;
+    return atan2(mean_t, mean_r);
+}
+
+/// Knee linear acceleration: the shank's joint acceleration a0 = s0 + g_vec, in the shank
+/// frame (t, r) and globally (x forward, y up).
+template <class T>
+struct KneeAcceleration {
+    T t{};
+    T r{};
+    T x{};
+    T y{};
+};
+
+template <class T>
+KneeAcceleration<T> knee_acceleration(const JointForce<T>& shank_s0, T phi_shank, T g) {
+    using std::cos;
+    using std::sin;
+    const T sn = sin(phi_shank);
+    const T cs = cos(phi_shank);
+    KneeAcceleration<T> a;
+    a.t = shank_s0.t - g * sn;
+    a.r = shank_s0.r - g * cs;
+    a.x = a.t * cs - a.r * sn;
+    a.y = a.t * sn + a.r * cs;
+    return a;
+}
+
+namespace detail {
+// Fixed-point types expose raw(); their sums are taken on the raw integers in 64 bits, so
+// a long static period cannot saturate the accumulator.
+template <class T>
+concept RawScalar = requires(T v) {
+    v.raw();
+    T::from_raw(v.raw());
+};
+}  // namespace detail
+
+/// Mean of a non-empty block; exact accumulation for fixed point, pairwise-free simple
+/// sum in the floating type itself otherwise.
+template <class T>
+T mean(std::span<const T> x) {
+    if (x.empty()) return T{};
+    if constexpr (detail::RawScalar<T>) {
+        std::int64_t sum = 0;
+        for (const T& v : x) sum += v.raw();
+        const auto n = static_cast<std::int64_t>(x.size());
+        const std::int64_t q = sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
+        return T::from_raw(static_cast<decltype(x[0].raw())>(q));
+    } else {
+        T sum{};
+        for (const T& v : x) sum += v;
+        return sum / static_cast<T>(x.size());
+    }
+}
+
+/// Running trapezoidal integration of a uniformly sampled rate signal: the state carries
+/// across blocks, so a recording can be integrated block by block. The step is divided by
+/// 2 * rate rather than multiplied by dt / 2 because in fixed point 1 / (2 * 100 Hz) is not
+/// representable while the division is exactly rounded.
+template <class T>
+class TrapezoidIntegrator {
+public:
+    /// `rate_hz` the sample rate, `start` the value at the first sample.
+    constexpr TrapezoidIntegrator(double rate_hz, T start) : twice_rate_(T(2.0 * rate_hz)), value_(start) {}
+
+    /// Integrates `rate` into `out` (same size; may alias): out[i] = integral up to sample i.
+    void run(std::span<const T> rate, std::span<T> out) {
+        for (std::size_t i = 0; i < rate.size(); ++i) {
+            const T w = rate[i];
+            if (started_) value_ += (previous_ + w) / twice_rate_;
+            started_ = true;
+            previous_ = w;
+            out[i] = value_;
+        }
+    }
+    T value() const { return value_; }
+
+private:
+    T twice_rate_;
+    T value_;
+    T previous_{};
+    bool started_ = false;
+};
+
+/// Central difference of a uniformly sampled signal, (x[i+1] - x[i-1]) * rate / 2, and one-
+/// sided differences at the two ends; `out` must not alias `x`. Sizes >= 2.
+template <class T>
+void differentiate(std::span<const T> x, double rate_hz, std::span<T> out) {
+    const std::size_t n = x.size();
+    if (n < 2) {
+        if (n == 1) out[0] = T{};
+        return;
+    }
+    const T half_rate = T(0.5 * rate_hz);
+    const T rate = T(rate_hz);
+    out[0] = (x[1] - x[0]) * rate;
+    for (std::size_t i = 1; i + 1 < n; ++i) out[i] = (x[i + 1] - x[i - 1]) * half_rate;
+    out[n - 1] = (x[n - 1] - x[n - 2]) * rate;
+}
+
+/// Everything computed for one instant from the (filtered) calibrated signals of both
+/// segments and their integrated angles.
+template <class T>
+struct KinematicsSample {
+    T shank_angle{}, thigh_angle{}, knee_angle{};
+    T shank_omega{}, thigh_omega{};
+    T shank_alpha{}, thigh_alpha{};  // Eq. 4
+    KneeAcceleration<T> knee_acc{};
+};
+
+/// Geometry and constants of one session.
+template <class T>
+struct SessionModel {
+    Extrapolation<T> shank{};
+    Extrapolation<T> thigh{};
+    T gravity = T(9.81);
+};
+
+/// One instant: angles as given (integrated gyro with the static offset), angular
+/// velocity the gyro's, angular acceleration by Eq. 4, knee flexion phi_thigh - phi_shank,
+/// knee linear acceleration from the shank's Eq. 2/3 and the shank angle.
+template <class T>
+KinematicsSample<T> kinematics_at(const SessionModel<T>& m, const StripSample<T>& shank,
+                                  const StripSample<T>& thigh, T shank_angle, T thigh_angle) {
+    KinematicsSample<T> k;
+    k.shank_angle = shank_angle;
+    k.thigh_angle = thigh_angle;
+    k.knee_angle = thigh_angle - shank_angle;
+    k.shank_omega = shank.omega;
+    k.thigh_omega = thigh.omega;
+    k.shank_alpha = angular_acceleration(m.shank, shank);
+    k.thigh_alpha = angular_acceleration(m.thigh, thigh);
+    k.knee_acc = knee_acceleration(joint_force(m.shank, shank), shank_angle, m.gravity);
+    return k;
+}
+
+/// The static offset of Eq. 7 for one segment over a static period: phi_off is the
+/// inclination of the mean specific force of both points, and `integral_mean` the mean of
+/// the integrated gyro over the same samples; adding the returned constant to the
+/// integrated gyro makes its static-period mean equal phi_off.
+template <class T>
+T integration_offset(std::span<const T> t1, std::span<const T> r1, std::span<const T> t2,
+                     std::span<const T> r2, std::span<const T> integrated_gyro) {
+    const T two = T(2);
+    const T mt = (mean(t1) + mean(t2)) / two;
+    const T mr = (mean(r1) + mean(r2)) / two;
+    return static_inclination(mt, mr) - mean(integrated_gyro);
+}
+
+}  // namespace kinelog::kin
