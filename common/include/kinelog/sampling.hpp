@@ -66,6 +66,13 @@ inline constexpr double kBatteryDivider = 2.0;
 /// Sensor supply settling after switching the analog power on.
 inline constexpr std::uint32_t kAnalogSettlingMs = 50;
 
+/// One 100 Hz frame: the decimated value of every channel and its index in the session
+/// (frames are numbered from 0 at the session start; a lost ADC block leaves a gap).
+struct Frame {
+    std::uint32_t index = 0;
+    std::array<std::uint16_t, kChannelCount> counts{};
+};
+
 /// Volts at the ADC pin of a frame value.
 constexpr double frame_count_to_volts(std::uint16_t count) {
     return double(count) * kAdcReferenceVolts / kFrameCountScale;

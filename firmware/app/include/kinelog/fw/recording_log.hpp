@@ -1,0 +1,73 @@
+// What the recorder needs from the flash log: the seam between the recorder/session
+// manager and the log writer (which owns the on-flash format, the ring and recovery).
+// The writer never blocks: append() buffers in RAM and poll() moves buffered records to
+// the flash one page program or sector erase at a time.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "kinelog/fw/board.hpp"
+#include "kinelog/sampling.hpp"
+
+namespace kinelog::fw {
+
+enum class RingPolicy : std::uint8_t { overwrite_oldest = 0, stop_when_full = 1 };
+
+enum class Leg : std::uint8_t { right = 0, left = 1 };
+
+inline constexpr std::size_t kSubjectLabelLength = 16;
+
+/// Per-subject set-up stored with each session (set over USB, or by the simulator).
+struct SessionConfig {
+    RingPolicy ring = RingPolicy::overwrite_oldest;
+    Leg leg = Leg::right;
+    /// Distances of accelerometer points 1 and 2 from the proximal joint centre, metres,
+    /// per segment (index 0 shank, 1 thigh).
+    std::array<float, 2> r1_m{0.10f, 0.10f};
+    std::array<float, 2> r2_m{0.30f, 0.30f};
+    std::array<char, kSubjectLabelLength> subject{};  // NUL-padded
+};
+
+/// Everything the session-start record needs beyond the configuration.
+struct SessionStart {
+    SessionConfig config;
+    RtcTime start_time;
+    UniqueId board_id;
+    /// Time base at frame 0 (for sync edges and events).
+    std::uint64_t frame0_us;
+};
+
+enum class SessionEndReason : std::uint8_t { button = 0, usb = 1, battery = 2, log_full = 3, fault = 4 };
+
+enum class LogEvent : std::uint8_t { button = 0, battery_low = 1, adc_overrun = 2, flash_error = 3 };
+
+enum class LogResult : std::uint8_t {
+    ok = 0,
+    full,   // stop-when-full: no space left; the session must end
+    error,  // the flash failed (timeout, bad id); the recorder goes to fault
+};
+
+class RecordingLog {
+public:
+    virtual ~RecordingLog() = default;
+    /// At boot: find head and tail, seal a session cut by power loss. May take a
+    /// bounded number of polls; the recorder calls poll() until idle() afterwards.
+    virtual LogResult recover() = 0;
+    virtual LogResult begin_session(const SessionStart& start) = 0;
+    /// Queues one frame; never waits for the flash.
+    virtual LogResult append(const sampling::Frame& frame) = 0;
+    virtual LogResult event(LogEvent kind, std::uint32_t frame_index, std::uint32_t value) = 0;
+    virtual LogResult end_session(SessionEndReason reason) = 0;
+    /// Advances the flash work by at most one operation; never blocks.
+    virtual LogResult poll() = 0;
+    /// Nothing buffered and the flash idle (safe to power the flash down).
+    virtual bool idle() const = 0;
+    /// Earliest time base (us) at which poll() can make progress, for a sleeping main
+    /// loop: kNever when it waits only for new frames, a time not after now when it can
+    /// progress at once.
+    static constexpr std::uint64_t kNever = ~std::uint64_t{0};
+    virtual std::uint64_t next_poll_us() const { return 0; }
+};
+
+}  // namespace kinelog::fw

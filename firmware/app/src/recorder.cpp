@@ -1,0 +1,251 @@
+#include "kinelog/fw/recorder.hpp"
+
+namespace kinelog::fw {
+
+const char* to_string(RecorderState state) {
+    switch (state) {
+        case RecorderState::idle: return "idle";
+        case RecorderState::recording: return "recording";
+        case RecorderState::stopping: return "stopping";
+        case RecorderState::usb_attached: return "usb_attached";
+        case RecorderState::fault: return "fault";
+    }
+    return "?";
+}
+
+LedPattern led_pattern(RecorderState state) {
+    switch (state) {
+        case RecorderState::idle: return {20, 2000};
+        case RecorderState::recording: return {100, 1000};
+        case RecorderState::stopping: return {1, 1};
+        case RecorderState::usb_attached: return {1, 1};
+        case RecorderState::fault: return {100, 200};
+    }
+    return {0, 1000};
+}
+
+std::uint16_t battery_mv_from_counts(std::uint32_t counts) {
+    // mV at the cell = counts * Vref / (16 * 4096) * divider * 1000, in integers:
+    // counts * 3300 * 2 / 65536 (exact for the constants of sampling.hpp).
+    static_assert(sampling::kOversampling * (1u << sampling::kAdcBits) == 65536u);
+    const std::uint64_t mv = (std::uint64_t{counts} * 3300u * 2u + 32768u) >> 16;
+    return static_cast<std::uint16_t>(mv > 0xFFFFu ? 0xFFFFu : mv);
+}
+
+void Recorder::boot() {
+    board_.set_analog_power(false);
+    board_.set_led(false);
+    FlashInfo info{};
+    FlashStatus status = board_.flash().init(info);
+    if (status != FlashStatus::ok) {
+        enter_fault();
+        return;
+    }
+    if (log_.recover() != LogResult::ok) {
+        enter_fault();
+        return;
+    }
+    state_ = board_.usb_vbus_present() ? RecorderState::usb_attached : RecorderState::idle;
+    update_led();
+}
+
+void Recorder::enter_fault() {
+    if (state_ == RecorderState::recording || state_ == RecorderState::stopping) {
+        board_.stop_sampling();
+        board_.set_analog_power(false);
+    }
+    state_ = RecorderState::fault;
+    update_led();
+}
+
+void Recorder::check_log(LogResult result) {
+    if (result == LogResult::error) {
+        enter_fault();
+    } else if (result == LogResult::full && state_ == RecorderState::recording) {
+        enter_stopping(SessionEndReason::log_full);
+    }
+}
+
+void Recorder::request_start() { start_requested_ = true; }
+
+void Recorder::request_stop(SessionEndReason reason) {
+    stop_requested_ = true;
+    stop_reason_ = reason;
+}
+
+void Recorder::handle_button() {
+    ButtonEdge edge{};
+    while (board_.pop_button_edge(edge)) {
+        button_raw_ = edge.pressed;
+        button_changed_ms_ = edge.at_ms;
+    }
+    if (button_raw_ != button_stable_ && board_.now_ms() - button_changed_ms_ >= kButtonDebounceMs) {
+        button_stable_ = button_raw_;
+        if (button_stable_) {
+            ++stats_.button_presses;
+            if (state_ == RecorderState::idle) {
+                request_start();
+            } else if (state_ == RecorderState::recording) {
+                request_stop(SessionEndReason::button);
+            }
+        }
+    }
+}
+
+void Recorder::begin_recording() {
+    if (board_.measure_battery_mv() < kBatteryStartMv) {
+        return;  // too low to start; the LED stays in idle
+    }
+    board_.flash().wake_up();
+    board_.set_analog_power(true);
+    board_.adc_blocks().clear();
+    sampler_.restart();
+    battery_sum_ = 0;
+    battery_frames_ = 0;
+    sampling_started_us_ = board_.now_us();
+    board_.start_sampling();
+    session_open_ = false;
+    state_ = RecorderState::recording;
+}
+
+void Recorder::enter_stopping(SessionEndReason reason) {
+    board_.stop_sampling();
+    board_.set_analog_power(false);
+    // Leave recording first, so a full log met while draining does not stop twice.
+    state_ = RecorderState::stopping;
+    // Blocks already queued belong to the session: they are logged before the end record.
+    handle_blocks();
+    if (session_open_) {
+        check_log(log_.end_session(reason));
+        session_open_ = false;
+        ++stats_.sessions_ended;
+    }
+    stats_.last_end_reason = reason;
+}
+
+void Recorder::handle_blocks() {
+    AdcBlockQueue& queue = board_.adc_blocks();
+    while (const AdcBlock* block = queue.peek()) {
+        sampling::Frame frame{};
+        const bool produced = sampler_.convert(*block, frame);
+        queue.drop_front();
+        if (!produced) {
+            continue;
+        }
+        if (!session_open_) {
+            SessionStart start{};
+            start.config = config_;
+            start.start_time = board_.rtc_now();
+            start.board_id = board_.unique_id();
+            start.frame0_us = sampling_started_us_ +
+                              std::uint64_t{Sampler::kSettlingBlocks} * sampling::kFramePeriodUs;
+            const LogResult begun = log_.begin_session(start);
+            check_log(begun);
+            if (begun != LogResult::ok) {
+                if (state_ == RecorderState::recording) {
+                    enter_stopping(SessionEndReason::log_full);
+                }
+                return;
+            }
+            session_open_ = true;
+            ++stats_.sessions_started;
+        }
+        const LogResult appended = log_.append(frame);
+        if (appended != LogResult::ok) {
+            check_log(appended);
+            return;
+        }
+        ++stats_.frames_logged;
+        last_frame_index_ = frame.index;
+        battery_sum_ += frame.counts[sampling::kBatteryChannel];
+        if (++battery_frames_ == kBatteryAverageFrames) {
+            const std::uint16_t mv = battery_mv_from_counts(battery_sum_ / kBatteryAverageFrames);
+            battery_sum_ = 0;
+            battery_frames_ = 0;
+            if (mv < kBatteryStopMv && state_ == RecorderState::recording) {
+                check_log(log_.event(LogEvent::battery_low, frame.index, mv));
+                request_stop(SessionEndReason::battery);
+            }
+        }
+    }
+    const std::uint32_t lost = sampler_.frames_lost();
+    if (lost != stats_.frames_lost) {
+        if (session_open_) {
+            check_log(log_.event(LogEvent::adc_overrun, last_frame_index_, lost - stats_.frames_lost));
+        }
+        stats_.frames_lost = lost;
+    }
+}
+
+void Recorder::poll() {
+    board_.kick_watchdog();
+    if (state_ == RecorderState::fault) {
+        update_led();
+        return;
+    }
+    handle_button();
+
+    const bool vbus = board_.usb_vbus_present();
+    switch (state_) {
+        case RecorderState::idle:
+            if (vbus) {
+                state_ = RecorderState::usb_attached;
+            } else if (start_requested_) {
+                begin_recording();
+            }
+            break;
+        case RecorderState::recording:
+            handle_blocks();
+            if (state_ != RecorderState::recording) {
+                break;
+            }
+            if (vbus) {
+                enter_stopping(SessionEndReason::usb);
+            } else if (stop_requested_) {
+                enter_stopping(stop_reason_);
+            }
+            break;
+        case RecorderState::stopping:
+            if (log_.idle()) {
+                board_.flash().power_down();
+                state_ = vbus ? RecorderState::usb_attached : RecorderState::idle;
+            }
+            break;
+        case RecorderState::usb_attached:
+            if (!vbus) {
+                state_ = RecorderState::idle;
+            }
+            break;
+        case RecorderState::fault:
+            break;
+    }
+    start_requested_ = false;
+    stop_requested_ = false;
+    if (state_ != RecorderState::fault) {
+        check_log(log_.poll());
+    }
+    update_led();
+}
+
+std::uint64_t Recorder::next_deadline_us() const {
+    std::uint64_t deadline = log_.next_poll_us();
+    if (button_raw_ != button_stable_) {
+        const std::uint64_t debounce = (std::uint64_t{button_changed_ms_} + kButtonDebounceMs) * 1000u;
+        deadline = debounce < deadline ? debounce : deadline;
+    }
+    if ((state_ == RecorderState::stopping && log_.idle()) || start_requested_ || stop_requested_) {
+        deadline = 0;  // work to do at once
+    }
+    return deadline;
+}
+
+void Recorder::update_led() {
+    const LedPattern pattern = led_pattern(state_);
+    const bool on = (board_.now_ms() % pattern.period_ms) < pattern.on_ms;
+    if (on != led_on_) {
+        led_on_ = on;
+        board_.set_led(on);
+    }
+}
+
+}  // namespace kinelog::fw

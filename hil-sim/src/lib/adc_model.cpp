@@ -1,0 +1,71 @@
+#include "kinelog/sim/adc_model.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "kinelog/host/input_error.hpp"
+#include "kinelog/sampling.hpp"
+
+namespace kinelog::sim {
+
+std::uint16_t quantise_volts(double volts) {
+    const double clipped = volts < 0.0 ? 0.0 : (volts > sampling::kAdcReferenceVolts ? sampling::kAdcReferenceVolts : volts);
+    const double code = std::floor(clipped / sampling::kAdcLsbVolts + 0.5);
+    return code >= double(sampling::kAdcCodeMax) ? sampling::kAdcCodeMax : static_cast<std::uint16_t>(code);
+}
+
+AdcModel::AdcModel(const host::Capture& capture, double capture_start_s, bool loop)
+    : capture_(capture), start_s_(capture_start_s), loop_(loop), battery_([](double) { return 3.9; }) {
+    if (capture.size() < 2) {
+        throw host::InputError("capture needs at least two samples to be replayed");
+    }
+    t0_s_ = capture.time_s.front();
+    dt_s_ = (capture.time_s.back() - t0_s_) / double(capture.size() - 1);
+    duration_s_ = dt_s_ * double(capture.size());  // a looped capture repeats every N samples
+}
+
+double AdcModel::pin_volts(std::uint32_t channel, double t_s) const {
+    if (channel == sampling::kBatteryChannel) {
+        return battery_(t_s) / sampling::kBatteryDivider;
+    }
+    const std::vector<double>& v = capture_.volts[channel];
+    const std::size_t n = v.size();
+    double x = (t_s - start_s_) / dt_s_;  // position in samples
+    if (loop_) {
+        x = std::fmod(x, double(n));
+        if (x < 0.0) {
+            x += double(n);
+        }
+        const auto i = static_cast<std::size_t>(x);
+        const double f = x - double(i);
+        const std::size_t j = i + 1 == n ? 0 : i + 1;  // the last sample runs into the first
+        return v[i] + (v[j] - v[i]) * f;
+    }
+    if (x <= 0.0) {
+        return v.front();
+    }
+    if (x >= double(n - 1)) {
+        return v.back();
+    }
+    const auto i = static_cast<std::size_t>(x);
+    const double f = x - double(i);
+    return v[i] + (v[i + 1] - v[i]) * f;
+}
+
+std::uint16_t AdcModel::convert(std::uint32_t channel, double t_s) const {
+    return quantise_volts(pin_volts(channel, t_s));
+}
+
+void AdcModel::fill_block(std::uint64_t first_trigger_us, fw::AdcBlock& block) const {
+    std::size_t k = 0;
+    for (std::uint32_t scan = 0; scan < sampling::kOversampling; ++scan) {
+        const double trigger_s =
+            double(first_trigger_us + std::uint64_t{scan} * sampling::kScanPeriodUs) * 1e-6;
+        for (std::uint32_t c = 0; c < sampling::kChannelCount; ++c) {
+            block.raw[k++] = convert(c, trigger_s + sampling::adc_hold_offset_s(c));
+        }
+    }
+    block.first_trigger_us = first_trigger_us;
+}
+
+}  // namespace kinelog::sim
