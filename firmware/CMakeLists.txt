@@ -1,6 +1,11 @@
 # The firmware images for the KL-1 board, cross-compiled with
 # cmake/arm-none-eabi.toolchain.cmake (driven by the top-level build as an
 # ExternalProject; see cmake/KinelogFirmware.cmake).
+#
+#   kinelog-fw.elf (+ .bin, .map)   the logger image; never uses semihosting
+#   kinelog-selftest.elf            tests/common on the Cortex-M4, output over semihosting
+#   kinelog-selftest-mutant.elf     the same with one golden value changed: must fail
+#   kinelog-faultdemo.elf           provokes a fault, must report its record after the reset
 cmake_minimum_required(VERSION 3.25)
 project(kinelog-firmware C CXX ASM)
 
@@ -10,6 +15,91 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT KINELOG_ROOT)
     get_filename_component(KINELOG_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
 endif()
+set(KINELOG_FW_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The shared code and the firmware application build warning-clean for the target too.
+include(${KINELOG_ROOT}/cmake/KinelogWarnings.cmake)
 
 add_subdirectory(${KINELOG_ROOT}/common common)
 add_subdirectory(${KINELOG_ROOT}/firmware/app app)
+
+# Registers and drivers of the KL-1 board (STM32F405).
+file(GLOB KINELOG_KL1_SOURCES CONFIGURE_DEPENDS ${KINELOG_FW_DIR}/board/kl1/src/*.cpp)
+if(KINELOG_KL1_SOURCES)
+    add_library(kinelog_kl1 STATIC ${KINELOG_KL1_SOURCES})
+    target_include_directories(kinelog_kl1 PUBLIC ${KINELOG_FW_DIR}/board/kl1/include)
+    target_link_libraries(kinelog_kl1 PUBLIC kinelog_fwapp PRIVATE kinelog_warnings)
+else()
+    add_library(kinelog_kl1 INTERFACE)
+    target_include_directories(kinelog_kl1 INTERFACE ${KINELOG_FW_DIR}/board/kl1/include)
+endif()
+
+# Start-up code shared by every image. An object library, so the vector table and the
+# handlers are always linked although nothing refers to them by name.
+add_library(kinelog_startup OBJECT
+    ${KINELOG_FW_DIR}/startup/src/reset.cpp
+    ${KINELOG_FW_DIR}/startup/src/vectors.cpp
+    ${KINELOG_FW_DIR}/startup/src/fault.cpp
+    ${KINELOG_FW_DIR}/startup/src/boot.cpp)
+target_include_directories(kinelog_startup PUBLIC ${KINELOG_FW_DIR}/startup/include
+                                                  ${KINELOG_FW_DIR}/board/kl1/include)
+target_link_libraries(kinelog_startup PRIVATE kinelog_warnings)
+
+set(KINELOG_LINKER_SCRIPT ${KINELOG_FW_DIR}/startup/stm32f405rg.ld)
+
+# kinelog_add_image(name SOURCES ... [STACK n] [HEAP n] [LIBS ...] [DEFINES ...])
+function(kinelog_add_image name)
+    cmake_parse_arguments(IMG "" "STACK;HEAP" "SOURCES;LIBS;DEFINES" ${ARGN})
+    if(NOT IMG_STACK)
+        set(IMG_STACK 8192)
+    endif()
+    if(NOT IMG_HEAP)
+        set(IMG_HEAP 0)
+    endif()
+    add_executable(${name} ${IMG_SOURCES} $<TARGET_OBJECTS:kinelog_startup>)
+    set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${KINELOG_LINKER_SCRIPT})
+    target_include_directories(${name} PRIVATE ${KINELOG_FW_DIR}/startup/include
+                                               ${KINELOG_FW_DIR}/board/kl1/include)
+    target_compile_definitions(${name} PRIVATE ${IMG_DEFINES})
+    target_link_libraries(${name} PRIVATE ${IMG_LIBS})
+    # -nostartfiles: the reset handler in startup/ is the whole C runtime start-up.
+    target_link_options(${name} PRIVATE
+        -nostartfiles -T${KINELOG_LINKER_SCRIPT}
+        -Wl,--defsym=__stack_size=${IMG_STACK} -Wl,--defsym=__heap_size=${IMG_HEAP}
+        -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map -Wl,--cref)
+    add_custom_command(TARGET ${name} POST_BUILD
+        COMMAND ${CMAKE_SIZE} ${CMAKE_CURRENT_BINARY_DIR}/${name}.elf
+        VERBATIM)
+endfunction()
+
+# The logger image: no heap (malloc does not even link), no semihosting, no stdio.
+kinelog_add_image(kinelog-fw
+    SOURCES ${KINELOG_FW_DIR}/logger/main.cpp
+    LIBS kinelog_kl1 kinelog_fwapp kinelog_common kinelog_warnings)
+add_custom_command(TARGET kinelog-fw POST_BUILD
+    COMMAND ${CMAKE_OBJCOPY} -O binary ${CMAKE_CURRENT_BINARY_DIR}/kinelog-fw.elf
+            ${CMAKE_CURRENT_BINARY_DIR}/kinelog-fw.bin
+    VERBATIM)
+
+# The self-test images: full newlib (printf with %g for ktest) and librdimon, newlib's
+# semihosting system calls. The heap is for newlib's stdio buffers; the portable tests
+# get a generous stack (tests/common may use up to about 100 KiB).
+set(KINELOG_SELFTEST_STACK 49152)
+set(KINELOG_SELFTEST_HEAP 16384)
+# rdimon.specs puts librdimon into the final libc group (its start file is not used:
+# -nostartfiles).
+set(KINELOG_SELFTEST_LIBS kinelog_fwapp kinelog_common kinelog_ktest --specs=rdimon.specs)
+kinelog_add_image(kinelog-selftest
+    SOURCES ${KINELOG_FW_DIR}/selftest/main.cpp ${KINELOG_PORTABLE_TEST_SOURCES}
+    STACK ${KINELOG_SELFTEST_STACK} HEAP ${KINELOG_SELFTEST_HEAP}
+    LIBS ${KINELOG_SELFTEST_LIBS})
+kinelog_add_image(kinelog-selftest-mutant
+    SOURCES ${KINELOG_FW_DIR}/selftest/main.cpp ${KINELOG_PORTABLE_TEST_SOURCES}
+    STACK ${KINELOG_SELFTEST_STACK} HEAP ${KINELOG_SELFTEST_HEAP}
+    LIBS ${KINELOG_SELFTEST_LIBS}
+    DEFINES KINELOG_SELFTEST_MUTANT=1)
+kinelog_add_image(kinelog-faultdemo
+    SOURCES ${KINELOG_FW_DIR}/selftest/main.cpp
+    STACK 8192 HEAP ${KINELOG_SELFTEST_HEAP}
+    LIBS ${KINELOG_SELFTEST_LIBS}
+    DEFINES KINELOG_SELFTEST_FAULT_DEMO=1)
