@@ -41,11 +41,18 @@ void Recorder::boot() {
         enter_fault();
         return;
     }
-    if (log_.recover() != LogResult::ok) {
+    RecordingLog::Recovery found{};
+    if (log_.recover(found) != LogResult::ok) {
         enter_fault();
         return;
     }
     state_ = board_.usb_vbus_present() ? RecorderState::usb_attached : RecorderState::idle;
+    // A recording cut by power loss goes on in a new session once power is back: the
+    // subject is still wearing the logger and nobody pressed stop.
+    if (found.session_was_open && state_ == RecorderState::idle) {
+        ++stats_.sessions_resumed;
+        request_start();
+    }
     update_led();
 }
 

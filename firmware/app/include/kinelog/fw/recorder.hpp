@@ -4,6 +4,7 @@
 //   recording --button/USB stop, battery low, log full--> stopping --log drained--> idle
 //   any state --VBUS--> usb_attached (a recording is stopped first) --VBUS gone--> idle
 //   any state --flash or log error--> fault (LED fast blink; left only by reset)
+//   boot after a power cut during a session --> recording (a new session)
 //
 // poll() is one main-loop iteration; it never waits. The board's ISRs only fill the ADC
 // block queue and the button-edge queue; everything else happens here.
@@ -44,6 +45,7 @@ LedPattern led_pattern(RecorderState state);
 struct RecorderStats {
     std::uint32_t sessions_started = 0;
     std::uint32_t sessions_ended = 0;
+    std::uint32_t sessions_resumed = 0;  // started at boot after a power cut
     std::uint32_t frames_logged = 0;
     std::uint32_t frames_lost = 0;  // dropped ADC blocks (queue overrun)
     std::uint32_t button_presses = 0;

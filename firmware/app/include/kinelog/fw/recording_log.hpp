@@ -51,9 +51,16 @@ enum class LogResult : std::uint8_t {
 class RecordingLog {
 public:
     virtual ~RecordingLog() = default;
-    /// At boot: find head and tail, seal a session cut by power loss. May take a
-    /// bounded number of polls; the recorder calls poll() until idle() afterwards.
-    virtual LogResult recover() = 0;
+    /// What recovery found at boot.
+    struct Recovery {
+        /// The last session had no end record (power was cut while it recorded); it is
+        /// now sealed as truncated, and the recorder starts a new session at once.
+        bool session_was_open = false;
+        std::uint32_t sealed_session_id = 0;
+    };
+    /// At boot: find head and tail, seal a session cut by power loss. The recorder
+    /// calls poll() until idle() afterwards.
+    virtual LogResult recover(Recovery& found) = 0;
     virtual LogResult begin_session(const SessionStart& start) = 0;
     /// Queues one frame; never waits for the flash.
     virtual LogResult append(const sampling::Frame& frame) = 0;

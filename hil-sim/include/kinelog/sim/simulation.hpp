@@ -1,0 +1,127 @@
+// One simulated logger over virtual time: the NOR chip, the simulated board, and the
+// firmware application (log writer + recorder) that is rebuilt from nothing at every
+// boot, as the MCU's RAM is. Runs the main loop event by event, so hours of recording
+// take seconds; injects power cuts at given instants or at instants chosen from a seed
+// among page programs, sector erases, session starts and stops.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "kinelog/fw/recorder.hpp"
+#include "kinelog/fw/recording_log.hpp"
+#include "kinelog/host/capture_csv.hpp"
+#include "kinelog/sim/adc_model.hpp"
+#include "kinelog/sim/nor_flash.hpp"
+#include "kinelog/sim/sim_board.hpp"
+#include "kinelog/sim/sim_flash.hpp"
+
+namespace kinelog::sim {
+
+/// Where a power cut falls.
+enum class CutKind : std::uint8_t {
+    at_time,        // at `at_us` exactly
+    program,        // inside the first page program starting at or after `at_us`
+    erase,          // inside the first sector erase starting at or after `at_us`
+    session_start,  // within 50 ms after the first session start at or after `at_us`
+    session_stop,   // within 5 ms after the first stop begun at or after `at_us`
+};
+const char* to_string(CutKind kind);
+
+struct PowerCut {
+    CutKind kind = CutKind::at_time;
+    std::uint64_t at_us = 0;
+    double fraction = 0.5;          // where inside the operation / window (0..1)
+    std::uint32_t off_ms = 100;     // supply off for this long, then reboot
+};
+
+/// What happened at a cut (for the torture report).
+struct CutRecord {
+    PowerCut cut;
+    std::uint64_t happened_us = 0;
+    NorFlashChip::OpKind op = NorFlashChip::OpKind::none;  // operation cut in flight
+    fw::RecorderState state = fw::RecorderState::idle;
+    bool hit = false;  // false if the trigger never came before the end of the run
+};
+
+/// Builds the RAM side of the logger's log (the log writer) over the board's flash.
+using LogFactory = std::function<std::unique_ptr<fw::RecordingLog>(fw::Board& board)>;
+
+struct SimulationConfig {
+    NorChipType chip = w25q128jv();
+    NorTiming timing = NorTiming::typical;
+    std::uint64_t seed = 1;
+    fw::SessionConfig session{};
+    double capture_start_s = 0.0;  // virtual time of the capture's first sample
+    bool loop_capture = false;
+    std::uint64_t duration_us = 0;  // virtual time to simulate
+    std::vector<std::uint64_t> button_presses_us;
+    std::vector<PowerCut> cuts;  // any order
+    /// Cell voltage over virtual time (default a steady 3.9 V).
+    std::function<double(double t_s)> battery;
+};
+
+/// Random cuts spread over programs, erases, session starts and stops and arbitrary
+/// instants, `count` of them, the i-th in the i-th of `count` equal slices of the run.
+std::vector<PowerCut> random_cuts(std::uint32_t count, std::uint64_t duration_us, std::uint64_t seed);
+
+struct SimulationStats {
+    std::uint64_t main_loop_iterations = 0;
+    std::uint32_t boots = 0;
+    std::uint32_t sessions_started = 0;
+    std::uint32_t sessions_ended = 0;
+    std::uint64_t frames_logged = 0;
+    std::uint32_t faults = 0;
+};
+
+class Simulation {
+public:
+    Simulation(const host::Capture& capture, SimulationConfig config, LogFactory make_log);
+    ~Simulation();
+
+    /// Loads an existing flash image instead of an erased chip.
+    void load_image(const std::string& path);
+    void save_image(const std::string& path);
+
+    /// Boots and runs to config.duration_us (power cuts and reboots included).
+    void run();
+
+    NorFlashChip& chip() { return chip_; }
+    SimBoard& board() { return *board_; }
+    VirtualClock& clock() { return clock_; }
+    const std::vector<CutRecord>& cuts() const { return cut_records_; }
+    const SimulationStats& stats() const { return stats_; }
+    fw::Recorder* recorder() { return recorder_.get(); }
+    void set_block_observer(SimBoard::BlockObserver observer);
+
+private:
+    void boot();
+    void power_cut(const PowerCut& cut);
+    void arm_next_cut();
+    std::uint64_t pending_cut_time();
+
+    SimulationConfig config_;
+    LogFactory make_log_;
+    VirtualClock clock_;
+    AdcModel adc_;
+    NorFlashChip chip_;
+    SimFlash flash_;
+    std::unique_ptr<SimBoard> board_;
+    std::unique_ptr<fw::RecordingLog> log_;
+    std::unique_ptr<fw::Recorder> recorder_;
+    std::vector<PowerCut> cuts_;  // sorted by at_us, not yet happened
+    std::size_t next_cut_ = 0;
+    std::optional<std::uint64_t> armed_cut_us_;
+    std::uint32_t seen_starts_ = 0;
+    fw::RecorderState last_state_ = fw::RecorderState::idle;
+    std::uint64_t last_op_start_us_ = ~std::uint64_t{0};
+    std::vector<CutRecord> cut_records_;
+    SimulationStats stats_{};
+};
+
+}  // namespace kinelog::sim

@@ -1,0 +1,209 @@
+#include "kinelog/sim/simulation.hpp"
+
+#include <algorithm>
+#include <random>
+
+namespace kinelog::sim {
+
+const char* to_string(CutKind kind) {
+    switch (kind) {
+        case CutKind::at_time: return "instant";
+        case CutKind::program: return "program";
+        case CutKind::erase: return "erase";
+        case CutKind::session_start: return "session-start";
+        case CutKind::session_stop: return "session-stop";
+    }
+    return "?";
+}
+
+std::vector<PowerCut> random_cuts(std::uint32_t count, std::uint64_t duration_us, std::uint64_t seed) {
+    std::vector<PowerCut> cuts;
+    if (count == 0 || duration_us == 0) {
+        return cuts;
+    }
+    std::mt19937_64 rng(seed);
+    const std::uint64_t slice = duration_us / count;
+    std::uniform_int_distribution<int> kind(0, 9);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (std::uint32_t i = 0; i < count; ++i) {
+        PowerCut c;
+        // Programs are the most frequent operation, erases the longest; starts and
+        // stops are rare, so each gets its share by aiming at them explicitly.
+        const int k = kind(rng);
+        c.kind = k < 3 ? CutKind::at_time
+                 : k < 6 ? CutKind::program
+                 : k < 8 ? CutKind::erase
+                 : k < 9 ? CutKind::session_start
+                         : CutKind::session_stop;
+        c.at_us = std::uint64_t{i} * slice +
+                  static_cast<std::uint64_t>(unit(rng) * double(slice) * 0.5);
+        c.fraction = unit(rng);
+        c.off_ms = 10 + static_cast<std::uint32_t>(unit(rng) * 500.0);
+        cuts.push_back(c);
+    }
+    return cuts;
+}
+
+Simulation::Simulation(const host::Capture& capture, SimulationConfig config, LogFactory make_log)
+    : config_(std::move(config)),
+      make_log_(std::move(make_log)),
+      adc_(capture, config_.capture_start_s, config_.loop_capture),
+      chip_(config_.chip, clock_, config_.timing, config_.seed),
+      flash_(chip_, clock_) {
+    if (config_.battery) {
+        adc_.set_battery(config_.battery);
+    }
+    board_ = std::make_unique<SimBoard>(clock_, adc_, flash_, config_.seed);
+    for (std::uint64_t t : config_.button_presses_us) {
+        board_->schedule_button_press(t);
+    }
+    cuts_ = config_.cuts;
+    std::stable_sort(cuts_.begin(), cuts_.end(),
+                     [](const PowerCut& a, const PowerCut& b) { return a.at_us < b.at_us; });
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::load_image(const std::string& path) { chip_.load_image(path); }
+void Simulation::save_image(const std::string& path) { chip_.save_image(path); }
+
+void Simulation::set_block_observer(SimBoard::BlockObserver observer) {
+    board_->set_block_observer(std::move(observer));
+}
+
+void Simulation::boot() {
+    ++stats_.boots;
+    recorder_.reset();
+    log_ = make_log_(*board_);
+    recorder_ = std::make_unique<fw::Recorder>(*board_, *log_, config_.session);
+    recorder_->boot();
+    seen_starts_ = 0;
+    last_state_ = recorder_->state();
+    if (recorder_->state() == fw::RecorderState::fault) {
+        ++stats_.faults;
+    }
+}
+
+void Simulation::power_cut(const PowerCut& cut) {
+    CutRecord record;
+    record.cut = cut;
+    record.happened_us = clock_.now_us();
+    record.op = chip_.current_op().kind;
+    chip_.update();
+    record.op = chip_.current_op().kind;
+    record.state = recorder_ ? recorder_->state() : fw::RecorderState::idle;
+    record.hit = true;
+    cut_records_.push_back(record);
+    if (recorder_) {
+        stats_.sessions_started += recorder_->stats().sessions_started;
+        stats_.sessions_ended += recorder_->stats().sessions_ended;
+        stats_.frames_logged += recorder_->stats().frames_logged;
+    }
+    chip_.cut_power();
+    board_->power_loss();
+    recorder_.reset();  // RAM is gone
+    log_.reset();
+    clock_.advance_by(std::uint64_t{cut.off_ms} * 1000u);
+    chip_.power_on();
+    board_->power_on();
+    boot();
+}
+
+// Decides, after each main-loop iteration, whether the next cut's trigger has come and
+// at which instant it falls; returns that instant or kNever.
+std::uint64_t Simulation::pending_cut_time() {
+    if (armed_cut_us_) {
+        return *armed_cut_us_;
+    }
+    if (next_cut_ >= cuts_.size()) {
+        return fw::RecordingLog::kNever;
+    }
+    const PowerCut& cut = cuts_[next_cut_];
+    const std::uint64_t now = clock_.now_us();
+    switch (cut.kind) {
+        case CutKind::at_time:
+            armed_cut_us_ = cut.at_us;
+            break;
+        case CutKind::program:
+        case CutKind::erase: {
+            const auto want = cut.kind == CutKind::program ? NorFlashChip::OpKind::program
+                                                            : NorFlashChip::OpKind::erase;
+            const NorFlashChip::Op& op = chip_.current_op();
+            if (op.kind == want && op.start_us >= cut.at_us && op.start_us != last_op_start_us_) {
+                const auto length = static_cast<double>(op.end_us - op.start_us);
+                armed_cut_us_ = std::max(now, op.start_us + static_cast<std::uint64_t>(cut.fraction * length));
+                if (*armed_cut_us_ >= op.end_us) {
+                    armed_cut_us_ = op.end_us - 1;
+                }
+            }
+            last_op_start_us_ = op.kind == NorFlashChip::OpKind::none ? last_op_start_us_ : op.start_us;
+            break;
+        }
+        case CutKind::session_start:
+            if (now >= cut.at_us && recorder_ && recorder_->stats().sessions_started > seen_starts_) {
+                armed_cut_us_ = now + static_cast<std::uint64_t>(cut.fraction * 50'000.0);
+            }
+            break;
+        case CutKind::session_stop:
+            if (now >= cut.at_us && recorder_ && last_state_ == fw::RecorderState::recording &&
+                recorder_->state() == fw::RecorderState::stopping) {
+                armed_cut_us_ = now + static_cast<std::uint64_t>(cut.fraction * 5'000.0);
+            }
+            break;
+    }
+    if (recorder_) {
+        seen_starts_ = recorder_->stats().sessions_started;
+        last_state_ = recorder_->state();
+    }
+    return armed_cut_us_ ? *armed_cut_us_ : fw::RecordingLog::kNever;
+}
+
+void Simulation::run() {
+    boot();
+    const std::uint64_t end = config_.duration_us;
+    std::uint32_t idle_spins = 0;
+    while (clock_.now_us() < end) {
+        board_->deliver_due_events();
+        recorder_->poll();
+        ++stats_.main_loop_iterations;
+
+        const std::uint64_t now = clock_.now_us();
+        const std::uint64_t cut_at = pending_cut_time();
+        if (cut_at <= now) {
+            const PowerCut cut = cuts_[next_cut_++];
+            armed_cut_us_.reset();
+            power_cut(cut);
+            continue;
+        }
+        std::uint64_t next = std::min({board_->next_event_us(), recorder_->next_deadline_us(), cut_at, end});
+        const std::uint64_t flash_done = flash_.busy_until_us();
+        if (flash_done > now) {
+            next = std::min(next, flash_done);
+        }
+        // A cut waiting for an operation or a state must look at every operation start,
+        // and operations start only in poll(), so the loop never skips a poll.
+        if (next <= now) {
+            // Something can progress at once; but never spin forever on a component
+            // that claims progress and makes none.
+            if (++idle_spins < 64) {
+                continue;
+            }
+            next = now + 100;
+        }
+        idle_spins = 0;
+        clock_.advance_to(next);
+    }
+    // Cuts whose trigger never came.
+    for (; next_cut_ < cuts_.size(); ++next_cut_) {
+        CutRecord record;
+        record.cut = cuts_[next_cut_];
+        cut_records_.push_back(record);
+    }
+    if (recorder_) {
+        stats_.sessions_started += recorder_->stats().sessions_started;
+        stats_.sessions_ended += recorder_->stats().sessions_ended;
+        stats_.frames_logged += recorder_->stats().frames_logged;
+    }
+}
+
+}  // namespace kinelog::sim
