@@ -35,7 +35,8 @@ pkg_check_modules(UMOCKDEV REQUIRED IMPORTED_TARGET umockdev-1.0)
 enable_testing()
 
 add_subdirectory(common)
-add_subdirectory(firmware/app)
+# Own binary directory: build/firmware is the cross build's, which has its own app/.
+add_subdirectory(firmware/app firmware-app-host)
 add_subdirectory(host)
 add_subdirectory(hil-sim)
 add_subdirectory(tests)
