@@ -28,13 +28,57 @@ double AdcModel::pin_volts(std::uint32_t channel, double t_s) const {
     if (channel == sampling::kBatteryChannel) {
         return battery_(t_s) / sampling::kBatteryDivider;
     }
-    const std::vector<double>& v = capture_.volts[channel];
-    const std::size_t n = v.size();
     double x = (t_s - start_s_) / dt_s_;  // position in samples
     if (loop_) {
-        x = std::fmod(x, double(n));
+        const double n = double(capture_.size());
+        x = std::fmod(x, n);
         if (x < 0.0) {
-            x += double(n);
+            x += n;
+        }
+    }
+    return at_position(channel, x);
+}
+
+std::uint16_t AdcModel::convert(std::uint32_t channel, double t_s) const {
+    return quantise_volts(pin_volts(channel, t_s));
+}
+
+void AdcModel::fill_block(std::uint64_t first_trigger_us, fw::AdcBlock& block) const {
+    // The hot loop of a long simulation (16 x 11 conversions per frame): positions in
+    // the capture are computed once per block and stepped, not recomputed with fmod.
+    const double n = double(capture_.size());
+    double hold_samples[sampling::kChannelCount];
+    for (std::uint32_t c = 0; c < sampling::kChannelCount; ++c) {
+        hold_samples[c] = sampling::adc_hold_offset_s(c) / dt_s_;
+    }
+    const double step = double(sampling::kScanPeriodUs) * 1e-6 / dt_s_;
+    const double first_s = double(first_trigger_us) * 1e-6;
+    double x0 = (first_s - start_s_) / dt_s_;
+    if (loop_) {
+        x0 = std::fmod(x0, n);
+        if (x0 < 0.0) {
+            x0 += n;
+        }
+    }
+    std::size_t k = 0;
+    for (std::uint32_t scan = 0; scan < sampling::kOversampling; ++scan) {
+        const double trigger_s = first_s + double(scan) * double(sampling::kScanPeriodUs) * 1e-6;
+        const double xs = x0 + double(scan) * step;
+        for (std::uint32_t c = 0; c < sampling::kSensorChannelCount; ++c) {
+            block.raw[k++] = quantise_volts(at_position(c, xs + hold_samples[c]));
+        }
+        block.raw[k++] = convert(sampling::kBatteryChannel,
+                                 trigger_s + sampling::adc_hold_offset_s(sampling::kBatteryChannel));
+    }
+    block.first_trigger_us = first_trigger_us;
+}
+
+double AdcModel::at_position(std::uint32_t channel, double x) const {
+    const std::vector<double>& v = capture_.volts[channel];
+    const std::size_t n = v.size();
+    if (loop_) {
+        while (x >= double(n)) {
+            x -= double(n);
         }
         const auto i = static_cast<std::size_t>(x);
         const double f = x - double(i);
@@ -50,22 +94,6 @@ double AdcModel::pin_volts(std::uint32_t channel, double t_s) const {
     const auto i = static_cast<std::size_t>(x);
     const double f = x - double(i);
     return v[i] + (v[i + 1] - v[i]) * f;
-}
-
-std::uint16_t AdcModel::convert(std::uint32_t channel, double t_s) const {
-    return quantise_volts(pin_volts(channel, t_s));
-}
-
-void AdcModel::fill_block(std::uint64_t first_trigger_us, fw::AdcBlock& block) const {
-    std::size_t k = 0;
-    for (std::uint32_t scan = 0; scan < sampling::kOversampling; ++scan) {
-        const double trigger_s =
-            double(first_trigger_us + std::uint64_t{scan} * sampling::kScanPeriodUs) * 1e-6;
-        for (std::uint32_t c = 0; c < sampling::kChannelCount; ++c) {
-            block.raw[k++] = convert(c, trigger_s + sampling::adc_hold_offset_s(c));
-        }
-    }
-    block.first_trigger_us = first_trigger_us;
 }
 
 }  // namespace kinelog::sim

@@ -35,6 +35,10 @@ public:
     double capture_duration_s() const { return duration_s_; }
 
 private:
+    /// Linear interpolation at `x` samples after the capture's first (wrapped when
+    /// looping, held at the ends otherwise).
+    double at_position(std::uint32_t channel, double x) const;
+
     const host::Capture& capture_;
     double start_s_;
     bool loop_;
