@@ -1,0 +1,70 @@
+#include "kinelog/host/kinematics_pipeline.hpp"
+
+#include <charconv>
+
+namespace kinelog::host {
+
+MemoryFrameSource::MemoryFrameSource(const Capture& capture, std::string name)
+    : capture_(capture), name_(std::move(name)), rate_(capture.sample_rate_hz()) {}
+
+bool MemoryFrameSource::next(CaptureFrame& frame) {
+    if (index_ >= capture_.size()) return false;
+    frame.time_s = capture_.time_s[index_];
+    for (std::size_t c = 0; c < kCaptureChannels; ++c) frame.volts[c] = capture_.volts[c][index_];
+    ++index_;
+    return true;
+}
+
+CsvFrameSource::CsvFrameSource(std::string path) : path_(std::move(path)) {
+    // The rate is that of the first two frames; the reader checks uniformity on every pass.
+    rewind();
+    CaptureFrame f;
+    if (reader_->next(f) && reader_->next(f)) rate_ = 1.0 / reader_->sample_interval();
+    if (rate_ <= 0.0) throw InputError(path_, 0, 0, "capture holds fewer than two frames");
+    rewind();
+}
+
+void CsvFrameSource::rewind() { reader_ = std::make_unique<CaptureCsvReader>(path_); }
+
+bool CsvFrameSource::next(CaptureFrame& frame) { return reader_->next(frame); }
+
+void check_setup(const SessionSetup& setup) {
+    auto check_strip = [](const char* name, double r1, double r2) {
+        if (!(r1 >= 0.0 && r2 > r1 && r2 < 2.0))
+            throw InputError(std::string("geometry of the ") + name + ": need 0 <= r1 < r2 < 2 m, got r1 = " +
+                             std::to_string(r1) + " m, r2 = " + std::to_string(r2) + " m");
+        if (r2 - r1 < 0.02)
+            throw InputError(std::string("geometry of the ") + name +
+                             ": r2 - r1 below 2 cm makes Eq. 2-4 divide by almost zero");
+    };
+    check_strip("shank", setup.shank_r1_m, setup.shank_r2_m);
+    check_strip("thigh", setup.thigh_r1_m, setup.thigh_r2_m);
+    for (std::size_t c = 0; c < kCaptureChannels; ++c) {
+        const auto& ch = setup.channels[c];
+        if (!std::isfinite(ch.gain) || !std::isfinite(ch.offset_v) || !(std::fabs(ch.gain) > 0.0))
+            throw InputError("calibration of channel " + std::string(kCaptureHeader[c + 1]) +
+                             " has a zero or non-finite gain or offset");
+    }
+    if (!(setup.gravity_m_s2 > 9.7 && setup.gravity_m_s2 < 9.9))
+        throw InputError("gravity " + std::to_string(setup.gravity_m_s2) + " m/s^2 is not an Earth value");
+}
+
+void apply_capture_metadata(const CsvMetadata& metadata, const std::string& name, SessionSetup& setup) {
+    if (const std::string* leg = metadata.find(capture_keys::leg)) {
+        if (*leg == "right")
+            setup.leg = kin::Leg::right;
+        else if (*leg == "left")
+            setup.leg = kin::Leg::left;
+        else
+            throw InputError(name, 0, 0, "metadata 'leg' must be 'right' or 'left', not '" + *leg + "'");
+    }
+    if (const std::string* g = metadata.find(capture_keys::gravity)) {
+        double v = 0.0;
+        const auto [end, ec] = std::from_chars(g->data(), g->data() + g->size(), v);
+        if (ec != std::errc() || end != g->data() + g->size())
+            throw InputError(name, 0, 0, "metadata 'gravity_m_s2' is not a number: '" + *g + "'");
+        setup.gravity_m_s2 = v;
+    }
+}
+
+}  // namespace kinelog::host

@@ -1,0 +1,207 @@
+// The offline kinematics pipeline against an analytic walk (tests/support/synthetic_walk.hpp):
+// with exact signals the estimators reproduce the truth; the static period is found;
+// bad setups are refused with a message.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "../support/synthetic_walk.hpp"
+#include "kinelog/fixed.hpp"
+#include "kinelog/host/kinematics_pipeline.hpp"
+
+using namespace kinelog;
+using namespace kinelog::host;
+using kinelog::testing::SyntheticWalk;
+using kinelog::testing::SyntheticWalkConfig;
+using kinelog::testing::SyntheticWalkSource;
+
+namespace {
+
+struct Errors {
+    std::array<double, kKinematicsQuantities> rms{};
+    std::array<double, kKinematicsQuantities> range{};
+};
+
+// RMS error per quantity against the truth, away from the first and last second.
+Errors errors_against_truth(const Kinematics& k, const SyntheticWalk& walk, double duration_s) {
+    Errors e;
+    std::array<double, kKinematicsQuantities> lo, hi;
+    lo.fill(INFINITY);
+    hi.fill(-INFINITY);
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < k.size(); ++i) {
+        const double t = k.time_s[i];
+        if (t < 1.0 || t > duration_s - 1.0) continue;
+        const KinematicsFrame truth = walk.truth(t);
+        for (std::size_t q = 0; q < kKinematicsQuantities; ++q) {
+            const double d = k.columns[q][i] - truth.values[q];
+            e.rms[q] += d * d;
+            lo[q] = std::min(lo[q], truth.values[q]);
+            hi[q] = std::max(hi[q], truth.values[q]);
+        }
+        ++n;
+    }
+    for (std::size_t q = 0; q < kKinematicsQuantities; ++q) {
+        e.rms[q] = std::sqrt(e.rms[q] / static_cast<double>(n));
+        e.range[q] = hi[q] - lo[q];
+    }
+    return e;
+}
+
+template <class T>
+Kinematics run(const SyntheticWalk& walk, const PipelineOptions& opt, PipelineReport* report = nullptr) {
+    SyntheticWalkSource src(walk);
+    PassThroughStage<T> stage;
+    MemoryKinematicsSink sink;
+    const PipelineReport r = run_kinematics_pipeline<T>(src, walk.setup(), opt, stage, sink);
+    if (report) *report = r;
+    return std::move(sink.kinematics);
+}
+
+}  // namespace
+
+TEST(KinematicsPipeline, ExactSignalsReproduceTruth) {
+    SyntheticWalkConfig cfg;
+    cfg.duration_s = 20.0;
+    const SyntheticWalk walk(cfg);
+    PipelineReport report;
+    const Kinematics k = run<double>(walk, PipelineOptions{}, &report);
+    EXPECT_EQ(report.frames_in, 2000u);
+    EXPECT_EQ(report.frames_out, 1000u);  // 50 Hz
+    ASSERT_EQ(k.size(), 1000u);
+    EXPECT_NEAR(k.sample_rate_hz(), 50.0, 1e-9);
+    EXPECT_TRUE(report.static_found_automatically);
+    EXPECT_LE(report.static_end_s, 3.0 + 1e-9);  // inside the standing period
+    const Errors e = errors_against_truth(k, walk, cfg.duration_s);
+    for (std::size_t q = 0; q < kKinematicsQuantities; ++q) {
+        SCOPED_TRACE(std::string(name_of(static_cast<KinematicsQuantity>(q))));
+        EXPECT_GT(e.range[q], 0.1);
+        // Only the trapezoidal rule and the gyro derivative are approximations here.
+        EXPECT_LT(e.rms[q], 1e-3 * e.range[q]) << "rms " << e.rms[q] << " range " << e.range[q];
+    }
+    // The standing angles come from Eq. 7 alone.
+    EXPECT_NEAR(report.static_angle[0], -0.02, 1e-9);
+    EXPECT_NEAR(report.static_angle[1], 0.05, 1e-9);
+}
+
+TEST(KinematicsPipeline, LeftLegIsMirroredBack) {
+    SyntheticWalkConfig cfg;
+    cfg.duration_s = 12.0;
+    cfg.left_leg = true;
+    const SyntheticWalk walk(cfg);
+    const Kinematics k = run<double>(walk, PipelineOptions{});
+    const Errors e = errors_against_truth(k, walk, cfg.duration_s);
+    for (std::size_t q = 0; q < kKinematicsQuantities; ++q) EXPECT_LT(e.rms[q], 1e-3 * e.range[q]) << q;
+}
+
+TEST(KinematicsPipeline, AlphaFromGyroDerivative) {
+    SyntheticWalkConfig cfg;
+    cfg.duration_s = 12.0;
+    const SyntheticWalk walk(cfg);
+    PipelineOptions opt;
+    opt.alpha = AlphaSource::gyro;
+    const Kinematics k = run<double>(walk, opt);
+    const Errors e = errors_against_truth(k, walk, cfg.duration_s);
+    const auto a = static_cast<std::size_t>(KinematicsQuantity::shank_alpha);
+    EXPECT_LT(e.rms[a], 5e-3 * e.range[a]);  // central difference at 100 Hz
+    EXPECT_GT(e.rms[a], 1e-9);               // and not Eq. 4's exact value
+}
+
+TEST(KinematicsPipeline, GivenStaticPeriodAndRezero) {
+    SyntheticWalkConfig cfg;
+    cfg.duration_s = 12.0;
+    SyntheticWalk walk(cfg);
+    PipelineOptions opt;
+    opt.static_period_s = std::array<double, 2>{0.5, 2.5};
+    PipelineReport report;
+    const Kinematics k = run<double>(walk, opt, &report);
+    EXPECT_FALSE(report.static_found_automatically);
+    EXPECT_DOUBLE_EQ(report.static_start_s, 0.5);
+    EXPECT_DOUBLE_EQ(report.static_end_s, 2.5);
+    EXPECT_NEAR(report.gyro_rezero[0], 0.0, 1e-9);
+    const Errors e = errors_against_truth(k, walk, cfg.duration_s);
+    EXPECT_LT(e.rms[0], 1e-3 * e.range[0]);
+}
+
+TEST(KinematicsPipeline, FullRateOutput) {
+    SyntheticWalkConfig cfg;
+    cfg.duration_s = 6.0;
+    const SyntheticWalk walk(cfg);
+    PipelineOptions opt;
+    opt.output_rate_hz = 0.0;
+    const Kinematics k = run<double>(walk, opt);
+    EXPECT_EQ(k.size(), 600u);
+}
+
+TEST(KinematicsPipeline, RefusesOutputRateThatDoesNotDivide) {
+    SyntheticWalkConfig cfg;
+    cfg.duration_s = 6.0;
+    const SyntheticWalk walk(cfg);
+    PipelineOptions opt;
+    opt.output_rate_hz = 30.0;
+    try {
+        run<double>(walk, opt);
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("not a whole multiple of the output rate 30"), std::string::npos)
+            << e.what();
+    }
+}
+
+TEST(KinematicsPipeline, RefusesCaptureWithoutStaticPeriod) {
+    SyntheticWalkConfig cfg;
+    cfg.duration_s = 10.0;
+    cfg.stand_s = 0.0;
+    cfg.ramp_s = 0.01;
+    const SyntheticWalk walk(cfg);
+    try {
+        run<double>(walk, PipelineOptions{});
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("synthetic walk: no static period found"), std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("--static"), std::string::npos) << e.what();
+    }
+}
+
+TEST(KinematicsPipeline, RefusesBadGeometry) {
+    SyntheticWalkConfig cfg;
+    cfg.duration_s = 5.0;
+    const SyntheticWalk walk(cfg);
+    SessionSetup setup = walk.setup();
+    setup.thigh_r2_m = setup.thigh_r1_m;
+    SyntheticWalkSource src(walk);
+    PassThroughStage<double> stage;
+    MemoryKinematicsSink sink;
+    try {
+        run_kinematics_pipeline<double>(src, setup, PipelineOptions{}, stage, sink);
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_STREQ(e.what(), "geometry of the thigh: need 0 <= r1 < r2 < 2 m, got r1 = 0.080000 m, r2 = 0.080000 m");
+    }
+}
+
+// The same pipeline in float and in Q15.16 against double, on a 60 s walk with sensor
+// noise (unfiltered here; the filtered bound is in test_kinematics_bound.cpp).
+TEST(KinematicsPipeline, FloatAndFixedTrackDoubleUnfiltered) {
+    SyntheticWalkConfig cfg;
+    cfg.duration_s = 60.0;
+    cfg.noise_v = 0.002;
+    const SyntheticWalk walk(cfg);
+    const Kinematics d = run<double>(walk, PipelineOptions{});
+    const Kinematics f = run<float>(walk, PipelineOptions{});
+    const Kinematics x = run<kinelog::fix_t>(walk, PipelineOptions{});
+    ASSERT_EQ(d.size(), f.size());
+    ASSERT_EQ(d.size(), x.size());
+    double worst_f = 0.0, worst_x = 0.0;
+    const auto& ds = d.column(KinematicsQuantity::shank_angle);
+    for (std::size_t i = 0; i < d.size(); ++i) {
+        worst_f = std::max(worst_f, std::fabs(f.column(KinematicsQuantity::shank_angle)[i] - ds[i]));
+        worst_x = std::max(worst_x, std::fabs(x.column(KinematicsQuantity::shank_angle)[i] - ds[i]));
+    }
+    EXPECT_LT(worst_f, 1e-3);
+    EXPECT_LT(worst_x, 5e-3);
+    EXPECT_GT(worst_x, 0.0);  // it is fixed point, not double in disguise
+    std::printf("shank angle, max |type - double| over 60 s: float %.3g rad, fix_t %.3g rad\n", worst_f, worst_x);
+}
