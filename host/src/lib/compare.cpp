@@ -1,0 +1,304 @@
+#include "kinelog/host/compare.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "kinelog/host/input_error.hpp"
+
+namespace kinelog::host {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool is_angle(KinematicsQuantity q) {
+    return q == KinematicsQuantity::shank_angle || q == KinematicsQuantity::thigh_angle ||
+           q == KinematicsQuantity::knee_angle;
+}
+
+std::size_t known_count(const std::vector<double>& x) {
+    return static_cast<std::size_t>(std::count_if(x.begin(), x.end(), [](double v) { return is_known(v); }));
+}
+
+// A uniformly sampled column seen as a function of time.
+struct Series {
+    std::span<const double> x;
+    double t0 = 0.0;
+    double rate = 0.0;
+    double at(double t) const { return interpolate_uniform(x, t0, rate, t); }
+};
+
+Series series_of(const Kinematics& k, KinematicsQuantity q) {
+    return Series{k.column(q), k.time_s.front(), k.sample_rate_hz()};
+}
+
+// Pearson correlation of ref(t_i) and est(t_i + lag) over the reference's own samples.
+double correlation_at(const Kinematics& ref, const Series& r, const Series& e, double lag,
+                      std::size_t min_pairs) {
+    double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+        const double a = r.x[i];
+        if (!is_known(a)) continue;
+        const double b = e.at(ref.time_s[i] + lag);
+        if (!is_known(b)) continue;
+        sa += a;
+        sb += b;
+        saa += a * a;
+        sbb += b * b;
+        sab += a * b;
+        ++n;
+    }
+    if (n < min_pairs || n < 3) return kNaN;
+    const double dn = static_cast<double>(n);
+    const double cov = sab - sa * sb / dn;
+    const double va = saa - sa * sa / dn;
+    const double vb = sbb - sb * sb / dn;
+    if (!(va > 0) || !(vb > 0)) return kNaN;
+    return cov / std::sqrt(va * vb);
+}
+
+}  // namespace
+
+double rms_difference(std::span<const double> ref, std::span<const double> est) {
+    if (ref.empty() || ref.size() != est.size()) return kNaN;
+    double s = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i) s += (ref[i] - est[i]) * (ref[i] - est[i]);
+    return std::sqrt(s / static_cast<double>(ref.size()));
+}
+
+double peak_to_peak(std::span<const double> x) {
+    if (x.empty()) return 0.0;
+    const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
+    return *hi - *lo;
+}
+
+std::optional<double> cmc_kadaba(std::span<const double> ref, std::span<const double> est) {
+    const std::size_t t_count = ref.size();
+    if (t_count < 2 || est.size() != t_count) return std::nullopt;
+    constexpr double n_curves = 2.0;
+    double grand = 0;
+    for (std::size_t t = 0; t < t_count; ++t) grand += ref[t] + est[t];
+    grand /= n_curves * static_cast<double>(t_count);
+    double within = 0, total = 0;
+    for (std::size_t t = 0; t < t_count; ++t) {
+        const double mean_t = (ref[t] + est[t]) / n_curves;
+        within += (ref[t] - mean_t) * (ref[t] - mean_t) + (est[t] - mean_t) * (est[t] - mean_t);
+        total += (ref[t] - grand) * (ref[t] - grand) + (est[t] - grand) * (est[t] - grand);
+    }
+    const double tt = static_cast<double>(t_count);
+    const double numerator = within / (tt * (n_curves - 1.0));
+    const double denominator = total / (n_curves * tt - 1.0);
+    if (!(denominator > 0)) return std::nullopt;
+    const double ratio = numerator / denominator;
+    if (ratio > 1.0) return std::nullopt;
+    return std::sqrt(1.0 - ratio);
+}
+
+double interpolate_uniform(std::span<const double> x, double t0, double rate_hz, double t) {
+    if (x.empty() || !(rate_hz > 0)) return kNaN;
+    const double pos = (t - t0) * rate_hz;
+    // Times written with few digits land a hair outside the grid: tolerate 1e-6 sample.
+    constexpr double kSlack = 1e-6;
+    const double last = static_cast<double>(x.size() - 1);
+    if (pos < -kSlack || pos > last + kSlack) return kNaN;
+    const double p = std::clamp(pos, 0.0, last);
+    const auto i = static_cast<std::size_t>(std::floor(p));
+    if (i + 1 >= x.size()) return x[x.size() - 1];
+    const double frac = p - static_cast<double>(i);
+    if (frac < kSlack) return x[i];
+    if (frac > 1.0 - kSlack) return x[i + 1];
+    return x[i] + frac * (x[i + 1] - x[i]);
+}
+
+Comparison compare_kinematics(const Kinematics& ref, const Kinematics& est,
+                              const CompareOptions& options, const std::string& ref_name,
+                              const std::string& est_name) {
+    if (ref.size() < 2) throw InputError(ref_name, 0, 0, "fewer than two samples to compare");
+    if (est.size() < 2) throw InputError(est_name, 0, 0, "fewer than two samples to compare");
+    constexpr std::size_t kMinKnown = 3;
+
+    std::vector<KinematicsQuantity> quantities = options.quantities;
+    if (quantities.empty()) {
+        for (std::size_t i = 0; i < kKinematicsQuantities; ++i) {
+            const auto q = static_cast<KinematicsQuantity>(i);
+            if (known_count(ref.column(q)) >= kMinKnown && known_count(est.column(q)) >= kMinKnown)
+                quantities.push_back(q);
+        }
+        if (quantities.empty())
+            throw InputError(ref_name, 0, 0, "no quantity is known in both " + ref_name + " and " + est_name);
+    }
+    Comparison c;
+    if (options.align_on) {
+        c.aligned_on = *options.align_on;
+    } else {
+        c.aligned_on = std::find(quantities.begin(), quantities.end(), KinematicsQuantity::shank_angle) !=
+                               quantities.end()
+                           ? KinematicsQuantity::shank_angle
+                           : quantities.front();
+    }
+
+    const Series r_align = series_of(ref, c.aligned_on);
+    const Series e_align = series_of(est, c.aligned_on);
+    if (options.max_lag_s > 0) {
+        const double dt = 1.0 / ref.sample_rate_hz();
+        const auto k_max = static_cast<long>(std::floor(options.max_lag_s / dt));
+        // Spurious peaks at lags where the two barely overlap are ruled out by asking for
+        // half of the shorter table's known samples.
+        const std::size_t min_pairs =
+            std::min(known_count(ref.column(c.aligned_on)), known_count(est.column(c.aligned_on))) / 2;
+        std::vector<double> corr(static_cast<std::size_t>(2 * k_max + 1), kNaN);
+        long best = 0;
+        double best_c = -2.0;
+        // Outwards from lag 0, so that of (nearly) equal peaks the smallest lag wins.
+        for (long step = 0; step <= 2 * k_max; ++step) {
+            const long k = step % 2 ? (step + 1) / 2 : -(step / 2);
+            const double v = correlation_at(ref, r_align, e_align, static_cast<double>(k) * dt, min_pairs);
+            corr[static_cast<std::size_t>(k + k_max)] = v;
+            if (is_known(v) && v > best_c + 1e-9) {
+                best_c = v;
+                best = k;
+            }
+        }
+        if (best_c < -1.5)
+            throw InputError(est_name, 0, 0,
+                             "cannot align on " + std::string(name_of(c.aligned_on)) +
+                                 ": the two tables do not overlap enough in time");
+        double delta = 0.0;
+        if (best > -k_max && best < k_max) {
+            const double cm = corr[static_cast<std::size_t>(best - 1 + k_max)];
+            const double cp = corr[static_cast<std::size_t>(best + 1 + k_max)];
+            const double denom = cm - 2.0 * best_c + cp;
+            if (is_known(cm) && is_known(cp) && denom < 0) delta = 0.5 * (cm - cp) / denom;
+        }
+        c.lag_s = (static_cast<double>(best) + delta) * dt;
+        c.correlation = correlation_at(ref, r_align, e_align, c.lag_s, 0);
+    } else {
+        c.correlation = correlation_at(ref, r_align, e_align, 0.0, 0);
+    }
+
+    c.rate_hz = options.rate_hz > 0 ? options.rate_hz
+                                    : std::min(ref.sample_rate_hz(), est.sample_rate_hz());
+    const double start = std::max(ref.time_s.front(), est.time_s.front() - c.lag_s) + options.trim_s;
+    const double end = std::min(ref.time_s.back(), est.time_s.back() - c.lag_s) - options.trim_s;
+    if (!(end > start))
+        throw InputError(est_name, 0, 0, "no common time span with " + ref_name + " after aligning");
+    const auto count = static_cast<std::size_t>(std::floor((end - start) * c.rate_hz * (1 + 1e-9))) + 1;
+    c.start_s = start;
+    c.end_s = start + static_cast<double>(count - 1) / c.rate_hz;
+
+    std::vector<double> a, b;
+    for (KinematicsQuantity q : quantities) {
+        const Series rs = series_of(ref, q);
+        const Series es = series_of(est, q);
+        a.clear();
+        b.clear();
+        for (std::size_t k = 0; k < count; ++k) {
+            const double t = start + static_cast<double>(k) / c.rate_hz;
+            const double va = rs.at(t);
+            const double vb = es.at(t + c.lag_s);
+            if (is_known(va) && is_known(vb)) {
+                a.push_back(va);
+                b.push_back(vb);
+            }
+        }
+        QuantityComparison row;
+        row.quantity = q;
+        row.samples = a.size();
+        row.rms = rms_difference(a, b);
+        row.ref_peak_to_peak = peak_to_peak(a);
+        row.percent = row.ref_peak_to_peak > 0 ? 100.0 * row.rms / row.ref_peak_to_peak : kNaN;
+        row.cmc = cmc_kadaba(a, b);
+        c.rows.push_back(row);
+    }
+    return c;
+}
+
+const char* unit_of(KinematicsQuantity q) {
+    switch (q) {
+        case KinematicsQuantity::shank_angle:
+        case KinematicsQuantity::thigh_angle:
+        case KinematicsQuantity::knee_angle: return "rad";
+        case KinematicsQuantity::shank_omega:
+        case KinematicsQuantity::thigh_omega: return "rad/s";
+        case KinematicsQuantity::shank_alpha:
+        case KinematicsQuantity::thigh_alpha: return "rad/s^2";
+        default: return "m/s^2";
+    }
+}
+
+std::optional<KinematicsQuantity> quantity_from_name(const std::string& name) {
+    for (std::size_t i = 0; i < kKinematicsQuantities; ++i) {
+        const auto q = static_cast<KinematicsQuantity>(i);
+        if (name_of(q) == name) return q;
+    }
+    return std::nullopt;
+}
+
+std::string format_comparison(const Comparison& c, const std::string& ref_name,
+                              const std::string& est_name) {
+    std::string out;
+    char line[256];
+    out += "reference: " + ref_name + "\nestimate:  " + est_name + "\n";
+    std::snprintf(line, sizeof line,
+                  "alignment: on %s, estimate lag %+.4f s (est(t + lag) matches ref(t)), "
+                  "correlation %.4f\n",
+                  std::string(name_of(c.aligned_on)).c_str(), c.lag_s, c.correlation);
+    out += line;
+    std::snprintf(line, sizeof line, "common times: %.6g-%.6g s at %.6g Hz\n\n", c.start_s, c.end_s,
+                  c.rate_hz);
+    out += line;
+    std::snprintf(line, sizeof line, "%-12s %-8s %7s %12s %8s %8s %12s\n", "quantity", "unit",
+                  "samples", "RMS", "% p2p", "CMC", "ref p2p");
+    out += line;
+    for (const QuantityComparison& r : c.rows) {
+        const std::string cmc = r.cmc ? [&] {
+            char b[32];
+            std::snprintf(b, sizeof b, "%.4f", *r.cmc);
+            return std::string(b);
+        }()
+                                      : std::string("undefined");
+        std::snprintf(line, sizeof line, "%-12s %-8s %7zu %12.6g %8.3g %8s %12.6g", 
+                      std::string(name_of(r.quantity)).c_str(), unit_of(r.quantity), r.samples,
+                      r.rms, r.percent, cmc.c_str(), r.ref_peak_to_peak);
+        out += line;
+        if (is_angle(r.quantity) && is_known(r.rms)) {
+            std::snprintf(line, sizeof line, "   (RMS %.3g deg)", r.rms * 180.0 / M_PI);
+            out += line;
+        }
+        out += "\n";
+    }
+    return out;
+}
+
+std::string comparison_json(const Comparison& c, const std::string& ref_name,
+                            const std::string& est_name) {
+    auto num = [](double v) { return is_known(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    nlohmann::json j;
+    j["reference"] = ref_name;
+    j["estimate"] = est_name;
+    j["aligned_on"] = std::string(name_of(c.aligned_on));
+    j["lag_s"] = c.lag_s;
+    j["correlation"] = num(c.correlation);
+    j["rate_hz"] = c.rate_hz;
+    j["start_s"] = c.start_s;
+    j["end_s"] = c.end_s;
+    j["quantities"] = nlohmann::json::array();
+    for (const QuantityComparison& r : c.rows) {
+        nlohmann::json q;
+        q["quantity"] = std::string(name_of(r.quantity));
+        q["unit"] = unit_of(r.quantity);
+        q["samples"] = r.samples;
+        q["rms"] = num(r.rms);
+        q["percent_of_peak_to_peak"] = num(r.percent);
+        q["ref_peak_to_peak"] = num(r.ref_peak_to_peak);
+        q["cmc"] = r.cmc ? nlohmann::json(*r.cmc) : nlohmann::json(nullptr);
+        j["quantities"].push_back(q);
+    }
+    return j.dump(2) + "\n";
+}
+
+}  // namespace kinelog::host
