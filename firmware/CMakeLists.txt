@@ -27,7 +27,8 @@ add_subdirectory(${KINELOG_ROOT}/firmware/app app)
 file(GLOB KINELOG_KL1_SOURCES CONFIGURE_DEPENDS ${KINELOG_FW_DIR}/board/kl1/src/*.cpp)
 if(KINELOG_KL1_SOURCES)
     add_library(kinelog_kl1 STATIC ${KINELOG_KL1_SOURCES})
-    target_include_directories(kinelog_kl1 PUBLIC ${KINELOG_FW_DIR}/board/kl1/include)
+    target_include_directories(kinelog_kl1 PUBLIC ${KINELOG_FW_DIR}/board/kl1/include
+                                                  ${KINELOG_FW_DIR}/startup/include)
     target_link_libraries(kinelog_kl1 PUBLIC kinelog_fwapp PRIVATE kinelog_warnings)
 else()
     add_library(kinelog_kl1 INTERFACE)
@@ -74,7 +75,7 @@ endfunction()
 
 # The logger image: no heap (malloc does not even link), no semihosting, no stdio.
 kinelog_add_image(kinelog-fw
-    SOURCES ${KINELOG_FW_DIR}/logger/main.cpp
+    SOURCES ${KINELOG_FW_DIR}/logger/main.cpp ${KINELOG_FW_DIR}/logger/no_heap.cpp
     LIBS kinelog_kl1 kinelog_fwapp kinelog_common kinelog_warnings)
 add_custom_command(TARGET kinelog-fw POST_BUILD
     COMMAND ${CMAKE_OBJCOPY} -O binary ${CMAKE_CURRENT_BINARY_DIR}/kinelog-fw.elf

@@ -55,6 +55,7 @@ inline constexpr std::uint32_t ahb1_gpioc = bit(2);
 inline constexpr std::uint32_t ahb1_dma2 = bit(22);
 // RCC_APB1ENR (§7.3.13)
 inline constexpr std::uint32_t apb1_tim2 = bit(0);
+inline constexpr std::uint32_t apb1_tim5 = bit(3);
 inline constexpr std::uint32_t apb1_spi2 = bit(14);
 inline constexpr std::uint32_t apb1_pwr = bit(28);
 // RCC_APB2ENR (§7.3.14)

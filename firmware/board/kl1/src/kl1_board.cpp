@@ -1,0 +1,314 @@
+// The KL-1 board layer: fw::Board on the STM32F405's registers. Interrupt handlers at the
+// end of the file only move data into the board's queues and counters.
+#include "kinelog/kl1/kl1_board.hpp"
+
+#include <cstdint>
+
+#include "kinelog/kl1/gpio.hpp"
+#include "kinelog/kl1/regs_core.hpp"
+#include "kinelog/kl1/regs_periph.hpp"
+#include "kinelog/startup/startup.hpp"
+
+namespace kinelog::kl1 {
+namespace {
+
+using Io = DirectIo;
+using Chain = SamplingChain<Io>;
+
+// The one board instance, reached only by the interrupt handlers below.
+Kl1Board* g_board = nullptr;
+
+// Interrupt priorities (0 = most urgent; 4 bits on the STM32F4). The DMA block hand-over
+// must not wait behind anything; the time-base overflow only once per 71 minutes.
+constexpr std::uint32_t kPriorityDma = 0;
+constexpr std::uint32_t kPriorityTimeBase = 1;
+constexpr std::uint32_t kPriorityButton = 3;
+
+// STM32F405 96-bit unique id (RM0090 §39.1).
+constexpr std::uint32_t kUniqueIdAddress = 0x1FFF'7A10;
+
+constexpr std::uint32_t kBatteryRatioMv = 3300u * 2u;  // VREF+ in mV times the 1/2 divider
+
+// Civil date <-> days since 1970-01-01 (proleptic Gregorian; H. Hinnant's algorithms).
+constexpr std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
+    y -= m <= 2;
+    const std::int64_t era = (y >= 0 ? y : y - 399) / 400;
+    const unsigned yoe = static_cast<unsigned>(y - era * 400);
+    const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+    const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
+}
+static_assert(days_from_civil(2000, 1, 1) == 10957);
+
+struct Civil {
+    std::int64_t year;
+    unsigned month, day;
+};
+constexpr Civil civil_from_days(std::int64_t z) {
+    z += 719468;
+    const std::int64_t era = (z >= 0 ? z : z - 146096) / 146097;
+    const unsigned doe = static_cast<unsigned>(z - era * 146097);
+    const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+    const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    const unsigned mp = (5 * doy + 2) / 153;
+    const unsigned d = doy - (153 * mp + 2) / 5 + 1;
+    const unsigned m = mp < 10 ? mp + 3 : mp - 9;
+    return Civil{static_cast<std::int64_t>(yoe) + era * 400 + (m <= 2), m, d};
+}
+static_assert(civil_from_days(10957).year == 2000);
+
+constexpr std::uint32_t bcd(std::uint32_t v) { return ((v / 10) << 4) | (v % 10); }
+constexpr std::uint32_t from_bcd(std::uint32_t v) { return (v >> 4) * 10 + (v & 0xF); }
+
+template <class Pred>
+bool wait_ms(std::uint32_t limit_ms, Pred done) {
+    const std::uint32_t start = startup::millis();
+    while (!done()) {
+        if (startup::millis() - start > limit_ms) return done();
+    }
+    return true;
+}
+
+}  // namespace
+
+Kl1Board::Kl1Board(const startup::BootReport& boot) : boot_(boot), flash_(&startup::millis) {}
+
+void Kl1Board::bring_up() {
+    g_board = this;
+    using Rcc = kl1::Rcc<Io>;
+    Rcc::AHB1ENR::set(rcc::ahb1_gpioa | rcc::ahb1_gpiob | rcc::ahb1_gpioc);  // §7.3.10
+    Rcc::APB1ENR::set(rcc::apb1_tim5 | rcc::apb1_pwr);                        // §7.3.13
+    Rcc::APB2ENR::set(rcc::apb2_syscfg);                                      // §7.3.14
+    (void)Rcc::APB2ENR::read();
+
+    // LED (PB8) and analog power switch (PB9): outputs, off (§8.4).
+    write_pin<GpioB<Io>>(kLedPin, false);
+    write_pin<GpioB<Io>>(kAnalogPowerPin, false);
+    configure_pin<GpioB<Io>>(kLedPin, gpio::mode_output);
+    configure_pin<GpioB<Io>>(kAnalogPowerPin, gpio::mode_output);
+    // VBUS sense (PA9): input; button (PC13, active low): input with pull-up.
+    configure_pin<GpioA<Io>>(9, gpio::mode_input);
+    configure_pin<GpioC<Io>>(kButtonPin, gpio::mode_input, gpio::pull_up);
+
+    // Button on EXTI13, both edges (§12.2.5, SYSCFG_EXTICR4 §9.2.6).
+    Syscfg<Io>::EXTICR4::modify(0xFu << 4, kExticrPortC << 4);
+    Exti<Io>::RTSR::set(bit(kButtonPin));
+    Exti<Io>::FTSR::set(bit(kButtonPin));
+    Exti<Io>::PR::write(bit(kButtonPin));
+    Exti<Io>::IMR::set(bit(kButtonPin));
+    Nvic<Io>::set_priority<kIrqExti15_10>(kPriorityButton);
+    Nvic<Io>::enable<kIrqExti15_10>();
+
+    // Microsecond time base: TIM5 is 32 bits wide (§18.1); 1 MHz from the timer clock,
+    // overflow interrupt extends it to 64 bits.
+    const std::uint32_t timer_hz = apb1_timer_clock_hz(boot_.clock.sysclk_hz, boot_.clock.pclk1_hz);
+    using T5 = Tim5<Io>;
+    T5::CR1::write(tim::cr1_urs);
+    T5::PSC::write(timer_hz / 1'000'000u - 1u);
+    T5::ARR::write(0xFFFF'FFFFu);
+    T5::EGR::write(tim::egr_ug);
+    T5::SR::write(0);
+    T5::DIER::write(tim::dier_uie);
+    Nvic<Io>::set_priority<kIrqTim5>(kPriorityTimeBase);
+    Nvic<Io>::enable<kIrqTim5>();
+    T5::CR1::set(tim::cr1_cen);
+
+    Chain::configure(static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(dma_buffer_.data())),
+                     timer_hz);
+    Nvic<Io>::set_priority<kIrqDma2Stream0>(kPriorityDma);
+    Nvic<Io>::enable<kIrqDma2Stream0>();
+
+    flash_.configure_bus();
+
+    // RTC on the LSE (§26.3, backup domain §5.1.2): kept running by the backup domain
+    // across resets; started here if it is not.
+    Pwr<Io>::CR::set(pwr::cr_dbp);
+    using Bd = typename kl1::Rcc<Io>::BDCR;
+    if (Bd::all_set(rcc::bdcr_rtcen | rcc::bdcr_lserdy)) {
+        rtc_ok_ = true;
+    } else {
+        Bd::set(rcc::bdcr_lseon);
+        if (wait_ms(kLseStartupTimeoutMs, [] { return Bd::all_set(rcc::bdcr_lserdy); })) {
+            Bd::modify(rcc::bdcr_rtcsel.mask(), rcc::bdcr_rtcsel.value(0b01));
+            Bd::set(rcc::bdcr_rtcen);
+            rtc_ok_ = true;
+        }
+    }
+}
+
+std::uint64_t Kl1Board::now_us() const {
+    using T5 = Tim5<Io>;
+    for (;;) {
+        const std::uint32_t high = time_base_high_.load(std::memory_order_acquire);
+        const std::uint32_t count = T5::CNT::read();
+        const bool pending = T5::SR::any_set(tim::sr_uif);
+        if (time_base_high_.load(std::memory_order_acquire) != high) continue;  // ISR ran
+        // An overflow not yet serviced (we run above its priority, or it is just pending).
+        const std::uint32_t wraps = high + ((pending && count < 0x8000'0000u) ? 1u : 0u);
+        return (static_cast<std::uint64_t>(wraps) << 32) | count;
+    }
+}
+
+void Kl1Board::wait_for_event() { __asm volatile("wfi"); }
+
+void Kl1Board::start_sampling() {
+    if (sampling_) return;
+    block_sequence_ = 0;
+    overruns_.store(0, std::memory_order_relaxed);
+    sampling_start_us_ = now_us();
+    sampling_ = true;
+    Chain::start();
+}
+
+void Kl1Board::stop_sampling() {
+    if (!sampling_) return;
+    Chain::stop();
+    sampling_ = false;
+}
+
+void Kl1Board::set_analog_power(bool on) { write_pin<GpioB<Io>>(kAnalogPowerPin, on); }
+
+std::uint16_t Kl1Board::measure_battery_mv() {
+    if (sampling_) return 0;  // the scan carries the battery as channel 10 then
+    using Adc = Adc1<Io>;
+    // One software-started conversion of IN10 (§13.3.4), then the scan set-up back.
+    const std::uint32_t sqr1 = Adc::SQR1::read(), sqr3 = Adc::SQR3::read();
+    const std::uint32_t cr1 = Adc::CR1::read(), cr2 = Adc::CR2::read();
+    Adc::CR1::write(0);
+    Adc::CR2::write(adc::cr2_adon);
+    Adc::SQR1::write(adc::sqr1_l.value(0));
+    Adc::SQR3::write(sampling::kBatteryChannel);
+    Adc::SR::write(0);
+    Adc::CR2::set(adc::cr2_swstart);
+    std::uint32_t code = 0;
+    for (std::uint32_t i = 0; i < kAdcSinglePolls; ++i) {
+        if (Adc::SR::any_set(adc::sr_eoc)) {
+            code = Adc::DR::read() & 0xFFFu;
+            break;
+        }
+    }
+    Adc::CR2::write(0);
+    Adc::SQR1::write(sqr1);
+    Adc::SQR3::write(sqr3);
+    Adc::CR1::write(cr1);
+    Adc::CR2::write(cr2 & ~adc::cr2_adon);
+    return static_cast<std::uint16_t>(code * kBatteryRatioMv / sampling::kAdcCodeMax);
+}
+
+fw::RtcTime Kl1Board::rtc_now() const {
+    using R = Rtc<Io>;
+    fw::RtcTime t{0, 0, false};
+    if (!rtc_ok_ || !R::ISR::any_set(rtc::isr_inits)) return t;
+    // Reading SSR then TR locks the shadow date until DR is read (§26.3.6).
+    const std::uint32_t ss = R::SSR::read() & 0xFFFFu;
+    const std::uint32_t tr = R::TR::read();
+    const std::uint32_t dr = R::DR::read();
+    const std::int64_t year = 2000 + static_cast<std::int64_t>(from_bcd((dr >> 16) & 0xFFu));
+    const unsigned month = static_cast<unsigned>(from_bcd((dr >> 8) & 0x1Fu));
+    const unsigned day = static_cast<unsigned>(from_bcd(dr & 0x3Fu));
+    const std::int64_t seconds = static_cast<std::int64_t>(from_bcd((tr >> 16) & 0x3Fu)) * 3600 +
+                                 static_cast<std::int64_t>(from_bcd((tr >> 8) & 0x7Fu)) * 60 +
+                                 static_cast<std::int64_t>(from_bcd(tr & 0x7Fu));
+    t.unix_seconds = days_from_civil(year, month, day) * 86400 + seconds;
+    const std::uint32_t fraction = ss > rtc::prediv_s ? 0 : rtc::prediv_s - ss;
+    t.milliseconds = static_cast<std::uint16_t>(fraction * 1000u / (rtc::prediv_s + 1u));
+    t.valid = true;
+    return t;
+}
+
+void Kl1Board::rtc_set(std::int64_t unix_seconds) {
+    if (!rtc_ok_ || unix_seconds < 946'684'800 /* 2000-01-01 */) return;
+    using R = Rtc<Io>;
+    const std::int64_t days = unix_seconds / 86400;
+    const std::uint32_t sod = static_cast<std::uint32_t>(unix_seconds % 86400);
+    const Civil c = civil_from_days(days);
+    if (c.year > 2099) return;  // the RTC counts years 00..99
+    const std::uint32_t weekday = static_cast<std::uint32_t>((days + 3) % 7) + 1;  // 1 = Monday
+    // Calendar initialisation (§26.3.7): unlock, INIT, wait INITF, prescalers, TR/DR.
+    R::WPR::write(rtc::wpr_key1);
+    R::WPR::write(rtc::wpr_key2);
+    R::ISR::set(rtc::isr_init);
+    if (wait_ms(kRtcWaitMs, [] { return R::ISR::any_set(rtc::isr_initf); })) {
+        R::PRER::write(rtc::prediv_s);                            // synchronous first
+        R::PRER::write((rtc::prediv_a << 16) | rtc::prediv_s);   // then asynchronous
+        R::TR::write((bcd(sod / 3600) << 16) | (bcd(sod / 60 % 60) << 8) | bcd(sod % 60));
+        R::DR::write((bcd(static_cast<std::uint32_t>(c.year - 2000)) << 16) | (weekday << 13) |
+                     (bcd(c.month) << 8) | bcd(c.day));
+        R::ISR::clear(rtc::isr_init | rtc::isr_rsf);
+        (void)wait_ms(kRtcWaitMs, [] { return R::ISR::any_set(rtc::isr_rsf); });
+    }
+    R::ISR::clear(rtc::isr_init);
+    R::WPR::write(rtc::wpr_lock);
+}
+
+void Kl1Board::set_led(bool on) { write_pin<GpioB<Io>>(kLedPin, on); }
+
+bool Kl1Board::usb_vbus_present() const { return read_pin<GpioA<Io>>(9); }
+
+fw::UniqueId Kl1Board::unique_id() const {
+    fw::UniqueId id{};
+    for (std::uint32_t w = 0; w < 3; ++w) {
+        const std::uint32_t word = Io::read(kUniqueIdAddress + 4 * w);
+        for (std::uint32_t b = 0; b < 4; ++b) id[4 * w + b] = static_cast<std::uint8_t>(word >> (8 * b));
+    }
+    return id;
+}
+
+fw::ResetCause Kl1Board::reset_cause() const {
+    switch (boot_.reset_cause) {
+        case startup::ResetCause::power_on: return fw::ResetCause::power_on;
+        case startup::ResetCause::watchdog: return fw::ResetCause::watchdog;
+        case startup::ResetCause::software: return fw::ResetCause::software;
+        case startup::ResetCause::brown_out: return fw::ResetCause::brown_out;
+        case startup::ResetCause::pin: return fw::ResetCause::pin;
+        default: return fw::ResetCause::unknown;
+    }
+}
+
+void Kl1Board::on_dma_interrupt() {
+    const Chain::Completed done = Chain::take_completed();
+    if (done == Chain::Completed::error) {
+        dma_errors_.fetch_add(1, std::memory_order_relaxed);
+        return;
+    }
+    if (done == Chain::Completed::none) return;
+    const std::uint16_t* half =
+        dma_buffer_.data() + (done == Chain::Completed::first_half ? 0 : fw::kAdcBlockValues);
+    fw::AdcBlock* slot = blocks_.begin_push_from_isr();
+    if (slot != nullptr) {
+        for (std::size_t i = 0; i < fw::kAdcBlockValues; ++i) slot->raw[i] = half[i];
+        slot->sequence = block_sequence_;
+        // The block's first trigger, from the crystal-timed TIM2 (first update one scan
+        // period after start).
+        slot->first_trigger_us =
+            sampling_start_us_ + (static_cast<std::uint64_t>(block_sequence_) * sampling::kOversampling + 1u) *
+                                     sampling::kScanPeriodUs;
+        blocks_.commit_push_from_isr();
+    } else {
+        overruns_.fetch_add(1, std::memory_order_relaxed);
+    }
+    ++block_sequence_;
+}
+
+void Kl1Board::on_button_interrupt() {
+    Exti<Io>::PR::write(bit(kButtonPin));  // §12.3.6: write 1 to clear
+    const bool pressed = !read_pin<GpioC<Io>>(kButtonPin);
+    (void)buttons_.push_from_isr(fw::ButtonEdge{pressed, startup::millis()});
+}
+
+void Kl1Board::on_time_base_overflow() {
+    Tim5<Io>::SR::write(~tim::sr_uif);  // rc_w0 (§18.4.5)
+    time_base_high_.fetch_add(1, std::memory_order_release);
+}
+
+}  // namespace kinelog::kl1
+
+extern "C" void DMA2_Stream0_IRQHandler() {
+    if (kinelog::kl1::g_board != nullptr) kinelog::kl1::g_board->on_dma_interrupt();
+}
+extern "C" void EXTI15_10_IRQHandler() {
+    if (kinelog::kl1::g_board != nullptr) kinelog::kl1::g_board->on_button_interrupt();
+}
+extern "C" void TIM5_IRQHandler() {
+    if (kinelog::kl1::g_board != nullptr) kinelog::kl1::g_board->on_time_base_overflow();
+}
