@@ -6,6 +6,7 @@
 #   kinelog-selftest.elf            tests/common on the Cortex-M4, output over semihosting
 #   kinelog-selftest-mutant.elf     the same with one golden value changed: must fail
 #   kinelog-faultdemo.elf           provokes a fault, must report its record after the reset
+#   kinelog-bench.elf               per-frame cost of the sampling path (QEMU -icount)
 cmake_minimum_required(VERSION 3.25)
 project(kinelog-firmware C CXX ASM)
 
@@ -104,3 +105,9 @@ kinelog_add_image(kinelog-faultdemo
     STACK 8192 HEAP ${KINELOG_SELFTEST_HEAP}
     LIBS ${KINELOG_SELFTEST_LIBS}
     DEFINES KINELOG_SELFTEST_FAULT_DEMO=1)
+
+# The on-target benchmark of the per-frame work (run in QEMU with -icount shift=0).
+kinelog_add_image(kinelog-bench
+    SOURCES ${KINELOG_FW_DIR}/bench/main.cpp
+    STACK 8192 HEAP ${KINELOG_SELFTEST_HEAP}
+    LIBS ${KINELOG_SELFTEST_LIBS})

@@ -38,8 +38,18 @@ add_test(NAME firmware.selftest.mutant_fails
 add_test(NAME firmware.fault_record.qemu
     COMMAND ${CMAKE_COMMAND} -DQEMU=${KINELOG_QEMU_ARM} -DELF=${fw_dir}/kinelog-faultdemo.elf
             -DMODE=faultdemo -P ${fw_scripts}/run_qemu.cmake)
+# The per-frame sampling-path work on the emulated Cortex-M4 (-icount): < 1 % at 168 MHz.
+add_test(NAME firmware.bench.frame_cost
+    COMMAND ${CMAKE_COMMAND} -DQEMU=${KINELOG_QEMU_ARM} -DELF=${fw_dir}/kinelog-bench.elf
+            -DMODE=bench -DMAX_LOAD_PERCENT=1 -P ${fw_scripts}/run_qemu.cmake)
+# ... and the check itself: with a 0 % limit it must fail, saying so.
+add_test(NAME firmware.bench.lowered_limit_fails
+    COMMAND ${CMAKE_COMMAND} -DQEMU=${KINELOG_QEMU_ARM} -DELF=${fw_dir}/kinelog-bench.elf
+            -DMODE=bench -DMAX_LOAD_PERCENT=0 -P ${fw_scripts}/run_qemu.cmake)
+set_tests_properties(firmware.bench.lowered_limit_fails PROPERTIES
+    PASS_REGULAR_EXPRESSION "over the CPU budget: [0-9]+ ppm >= 0 ppm")
 set_tests_properties(firmware.selftest.qemu firmware.selftest.mutant_fails firmware.fault_record.qemu
-    PROPERTIES LABELS "firmware;qemu" TIMEOUT 120)
+    firmware.bench.frame_cost firmware.bench.lowered_limit_fails PROPERTIES LABELS "firmware;qemu" TIMEOUT 120)
 
 add_test(NAME firmware.budget
     COMMAND ${CMAKE_COMMAND} -DSIZE=${KINELOG_ARM_SIZE} -DELF=${fw_dir}/kinelog-fw.elf

@@ -1,12 +1,15 @@
 # Runs a firmware image in QEMU (netduinoplus2, semihosting) and checks its output.
 #
-#   cmake -DQEMU=... -DELF=... -DMODE=selftest|faultdemo [-DEXPECT_FAILED=n]
+#   cmake -DQEMU=... -DELF=... -DMODE=selftest|faultdemo|bench [-DEXPECT_FAILED=n]
 #         [-DEXPECT_FAILING_TEST=suite.name] [-DTIMEOUT=s] -P run_qemu.cmake
 #
 # selftest: a clock-source line comes before the first test result; the summary
 #   "N passed, M failed" has N > 0 and M == EXPECT_FAILED (default 0); the exit status is
 #   0 exactly when M is 0; EXPECT_FAILING_TEST, if given, must be reported as failed.
 # faultdemo: the second boot reports the BusFault record of the first.
+# bench: run with -icount shift=0 (1 ns of virtual time per instruction); the per-frame
+#   instruction count must mean less than MAX_LOAD_PERCENT (default 1) of a 168 MHz CPU
+#   at 100 frames per second, counting one instruction per cycle.
 foreach(v QEMU ELF MODE)
     if(NOT DEFINED ${v})
         message(FATAL_ERROR "run_qemu.cmake: -D${v}=... is required")
@@ -22,9 +25,13 @@ if(NOT DEFINED EXPECT_FAILED)
     set(EXPECT_FAILED 0)
 endif()
 
+set(extra_args "")
+if(MODE STREQUAL "bench")
+    set(extra_args -icount shift=0)
+endif()
 execute_process(
     COMMAND ${QEMU} -M netduinoplus2 -nographic -monitor none -serial null
-            -semihosting-config enable=on,target=native -kernel ${ELF}
+            -semihosting-config enable=on,target=native ${extra_args} -kernel ${ELF}
     OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc TIMEOUT ${TIMEOUT})
 message("${out}")
 if(err)
@@ -41,6 +48,35 @@ if(clock_at LESS 0)
 endif()
 if(NOT out MATCHES "clock: (HSI 16 MHz \\([^)]+\\)|PLL 168 MHz from HSE 8 MHz, USB 48 MHz)")
     message(FATAL_ERROR "clock-source line not in the expected form")
+endif()
+
+if(MODE STREQUAL "bench")
+    if(NOT rc EQUAL 0)
+        message(FATAL_ERROR "benchmark exited with ${rc}")
+    endif()
+    if(NOT out MATCHES "\\(([0-9]+)\\.([0-9]+) instructions per tick\\)")
+        message(FATAL_ERROR "no calibration line")
+    endif()
+    # SysTick at 168 MHz of virtual time, 1 ns per instruction: 5.952 instructions/tick.
+    # Anything else means -icount is not in effect and the counts mean nothing.
+    if(NOT "${CMAKE_MATCH_1}.${CMAKE_MATCH_2}" MATCHES "^5\\.9[0-9]*$")
+        message(FATAL_ERROR "calibration ${CMAKE_MATCH_1}.${CMAKE_MATCH_2} instructions per tick: not -icount shift=0 timing")
+    endif()
+    if(NOT out MATCHES "instructions per frame: ([0-9]+)")
+        message(FATAL_ERROR "no instructions-per-frame line")
+    endif()
+    set(per_frame ${CMAKE_MATCH_1})
+    if(NOT DEFINED MAX_LOAD_PERCENT)
+        set(MAX_LOAD_PERCENT 1)
+    endif()
+    # load % = per_frame * 100 Hz / 168e6 * 100; in parts per million to stay integer.
+    math(EXPR load_ppm "${per_frame} * 100 * 1000000 / 168000000")
+    math(EXPR max_ppm "${MAX_LOAD_PERCENT} * 10000")
+    message("sampling path: ${per_frame} instructions per frame, ${load_ppm} ppm of 168 MHz at 100 Hz (limit ${max_ppm} ppm = ${MAX_LOAD_PERCENT} %)")
+    if(load_ppm GREATER_EQUAL max_ppm)
+        message(FATAL_ERROR "over the CPU budget: ${load_ppm} ppm >= ${max_ppm} ppm")
+    endif()
+    return()
 endif()
 
 if(MODE STREQUAL "faultdemo")
