@@ -91,12 +91,21 @@ set(KINELOG_SELFTEST_HEAP 16384)
 # rdimon.specs puts librdimon into the final libc group (its start file is not used:
 # -nostartfiles).
 set(KINELOG_SELFTEST_LIBS kinelog_fwapp kinelog_common kinelog_ktest --specs=rdimon.specs)
+# The portable tests are compiled once for both self-test images; only the file that
+# holds the mutated golden value is compiled twice.
+set(KINELOG_MUTANT_TEST_SOURCE ${KINELOG_ROOT}/tests/common/test_platform.cpp)
+set(KINELOG_SHARED_TEST_SOURCES ${KINELOG_PORTABLE_TEST_SOURCES})
+list(REMOVE_ITEM KINELOG_SHARED_TEST_SOURCES ${KINELOG_MUTANT_TEST_SOURCE})
+add_library(kinelog_portable_tests OBJECT ${KINELOG_SHARED_TEST_SOURCES})
+target_link_libraries(kinelog_portable_tests PRIVATE kinelog_fwapp kinelog_common kinelog_ktest)
 kinelog_add_image(kinelog-selftest
-    SOURCES ${KINELOG_FW_DIR}/selftest/main.cpp ${KINELOG_PORTABLE_TEST_SOURCES}
+    SOURCES ${KINELOG_FW_DIR}/selftest/main.cpp ${KINELOG_MUTANT_TEST_SOURCE}
+            $<TARGET_OBJECTS:kinelog_portable_tests>
     STACK ${KINELOG_SELFTEST_STACK} HEAP ${KINELOG_SELFTEST_HEAP}
     LIBS ${KINELOG_SELFTEST_LIBS})
 kinelog_add_image(kinelog-selftest-mutant
-    SOURCES ${KINELOG_FW_DIR}/selftest/main.cpp ${KINELOG_PORTABLE_TEST_SOURCES}
+    SOURCES ${KINELOG_FW_DIR}/selftest/main.cpp ${KINELOG_MUTANT_TEST_SOURCE}
+            $<TARGET_OBJECTS:kinelog_portable_tests>
     STACK ${KINELOG_SELFTEST_STACK} HEAP ${KINELOG_SELFTEST_HEAP}
     LIBS ${KINELOG_SELFTEST_LIBS}
     DEFINES KINELOG_SELFTEST_MUTANT=1)
