@@ -163,12 +163,15 @@ void SimBoard::power_loss() {
     edge_queue_.clear();
     analog_power_ = false;
     led_ = false;
-    const std::uint64_t now = clock_.now_us();
-    // Edges of a press in progress at the cut still happen (the finger is still there),
-    // but no MCU sees those before it is back; they are delivered after power_on.
-    (void)now;
 }
 
-void SimBoard::power_on() { reset_cause_ = fw::ResetCause::power_on; }
+void SimBoard::power_on() {
+    reset_cause_ = fw::ResetCause::power_on;
+    // Edges while the MCU had no supply were seen by nobody (EXTI is not running).
+    const std::uint64_t now = clock_.now_us();
+    while (!scheduled_edges_.empty() && scheduled_edges_.front().at_us < now) {
+        scheduled_edges_.pop_front();
+    }
+}
 
 }  // namespace kinelog::sim

@@ -39,6 +39,7 @@ std::vector<PowerCut> random_cuts(std::uint32_t count, std::uint64_t duration_us
                   static_cast<std::uint64_t>(unit(rng) * double(slice) * 0.5);
         c.fraction = unit(rng);
         c.off_ms = 10 + static_cast<std::uint32_t>(unit(rng) * 500.0);
+        c.window_us = slice / 2;
         cuts.push_back(c);
     }
     return cuts;
@@ -92,6 +93,8 @@ void Simulation::power_cut(const PowerCut& cut) {
     chip_.update();
     record.op = chip_.current_op().kind;
     record.state = recorder_ ? recorder_->state() : fw::RecorderState::idle;
+    record.sampling = board_->sampling();
+    record.sampling_run = board_->sampling_runs();
     record.hit = true;
     cut_records_.push_back(record);
     if (recorder_) {
@@ -112,14 +115,51 @@ void Simulation::power_cut(const PowerCut& cut) {
 // Decides, after each main-loop iteration, whether the next cut's trigger has come and
 // at which instant it falls; returns that instant or kNever.
 std::uint64_t Simulation::pending_cut_time() {
+    next_cut_wakeup_us_ = fw::RecordingLog::kNever;
     if (armed_cut_us_) {
         return *armed_cut_us_;
     }
     if (next_cut_ >= cuts_.size()) {
         return fw::RecordingLog::kNever;
     }
-    const PowerCut& cut = cuts_[next_cut_];
     const std::uint64_t now = clock_.now_us();
+    if (next_cut_ >= cuts_.size()) {
+        return fw::RecordingLog::kNever;
+    }
+    const PowerCut& cut = cuts_[next_cut_];
+    if (cut.kind != CutKind::at_time && cut.window_us != 0 && now >= cut.at_us + cut.window_us) {
+        armed_cut_us_ = now;
+        armed_fallback_ = true;
+        return now;
+    }
+    // Aimed cuts make their moment happen: programs and erases need a recording, a
+    // start needs one to begin, a stop one to end; the button is pressed for that.
+    if (!provoked_ && cut.kind != CutKind::at_time && now >= cut.at_us && recorder_) {
+        provoked_ = true;
+        const bool recording = recorder_->state() == fw::RecorderState::recording;
+        switch (cut.kind) {
+            case CutKind::program:
+            case CutKind::erase:
+                if (!recording) {
+                    board_->schedule_button_press(now);
+                }
+                break;
+            case CutKind::session_start:
+                board_->schedule_button_press(now);  // start (or stop, then start in 1 s)
+                if (recording) {
+                    board_->schedule_button_press(now + 1'000'000u);
+                }
+                break;
+            case CutKind::session_stop:
+                board_->schedule_button_press(now);  // stop (or start, then stop in 1 s)
+                if (!recording) {
+                    board_->schedule_button_press(now + 1'000'000u);
+                }
+                break;
+            case CutKind::at_time:
+                break;
+        }
+    }
     switch (cut.kind) {
         case CutKind::at_time:
             armed_cut_us_ = cut.at_us;
@@ -155,7 +195,20 @@ std::uint64_t Simulation::pending_cut_time() {
         seen_starts_ = recorder_->stats().sessions_started;
         last_state_ = recorder_->state();
     }
-    return armed_cut_us_ ? *armed_cut_us_ : fw::RecordingLog::kNever;
+    if (armed_cut_us_) {
+        return *armed_cut_us_;
+    }
+    // Not armed yet: wake the loop at the aim (to press the button) and at the end of
+    // the window (to fall back), so idle stretches are not jumped over.
+    std::uint64_t wake = fw::RecordingLog::kNever;
+    if (!provoked_ && cut.kind != CutKind::at_time) {
+        wake = std::max(cut.at_us, now + 1);
+    }
+    if (cut.kind != CutKind::at_time && cut.window_us != 0) {
+        wake = std::min(wake, std::max(cut.at_us + cut.window_us, now + 1));
+    }
+    next_cut_wakeup_us_ = wake;
+    return fw::RecordingLog::kNever;
 }
 
 void Simulation::run() {
@@ -172,10 +225,15 @@ void Simulation::run() {
         if (cut_at <= now) {
             const PowerCut cut = cuts_[next_cut_++];
             armed_cut_us_.reset();
+            const bool fallback = armed_fallback_;
+            armed_fallback_ = false;
+            provoked_ = false;
             power_cut(cut);
+            cut_records_.back().fallback = fallback;
             continue;
         }
-        std::uint64_t next = std::min({board_->next_event_us(), recorder_->next_deadline_us(), cut_at, end});
+        std::uint64_t next = std::min({board_->next_event_us(), recorder_->next_deadline_us(), cut_at,
+                                       next_cut_wakeup_us_, end});
         const std::uint64_t flash_done = flash_.busy_until_us();
         if (flash_done > now) {
             next = std::min(next, flash_done);

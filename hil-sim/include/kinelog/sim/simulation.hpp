@@ -31,6 +31,10 @@ enum class CutKind : std::uint8_t {
     session_start,  // within 50 ms after the first session start at or after `at_us`
     session_stop,   // within 5 ms after the first stop begun at or after `at_us`
 };
+// Aimed cuts press the button themselves at `at_us` to make their moment come: program
+// and erase cuts start a recording if none runs, start cuts start one (stopping a
+// running one first), stop cuts stop one (starting one first if needed). A trigger
+// that has not come by at_us + window_us becomes a cut at that instant.
 const char* to_string(CutKind kind);
 
 struct PowerCut {
@@ -38,6 +42,9 @@ struct PowerCut {
     std::uint64_t at_us = 0;
     double fraction = 0.5;          // where inside the operation / window (0..1)
     std::uint32_t off_ms = 100;     // supply off for this long, then reboot
+    /// A trigger that has not come by at_us + window_us falls back to a cut at that
+    /// instant, so a rare trigger never holds back the cuts after it. 0: no limit.
+    std::uint64_t window_us = 0;
 };
 
 /// What happened at a cut (for the torture report).
@@ -46,7 +53,10 @@ struct CutRecord {
     std::uint64_t happened_us = 0;
     NorFlashChip::OpKind op = NorFlashChip::OpKind::none;  // operation cut in flight
     fw::RecorderState state = fw::RecorderState::idle;
+    bool sampling = false;            // the ADC was running at the cut
+    std::uint32_t sampling_run = 0;   // the board's start_sampling() count at the cut
     bool hit = false;  // false if the trigger never came before the end of the run
+    bool fallback = false;  // the trigger did not come in its window: cut at its end
 };
 
 /// Builds the RAM side of the logger's log (the log writer) over the board's flash.
@@ -117,6 +127,9 @@ private:
     std::vector<PowerCut> cuts_;  // sorted by at_us, not yet happened
     std::size_t next_cut_ = 0;
     std::optional<std::uint64_t> armed_cut_us_;
+    bool armed_fallback_ = false;
+    bool provoked_ = false;
+    std::uint64_t next_cut_wakeup_us_ = ~std::uint64_t{0};  // the current start/stop cut has pressed the button
     std::uint32_t seen_starts_ = 0;
     fw::RecorderState last_state_ = fw::RecorderState::idle;
     std::uint64_t last_op_start_us_ = ~std::uint64_t{0};
