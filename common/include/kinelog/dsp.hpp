@@ -221,10 +221,43 @@ public:
     /// Filters a block; `out` may be `in`. Sizes must match (extra samples are ignored).
     void process(std::span<const T> in, std::span<T> out) {
         const std::size_t n = in.size() < out.size() ? in.size() : out.size();
-        for (std::size_t i = 0; i < n; ++i) out[i] = process(in[i]);
+        run<false>(in.data(), out.data(), n);
     }
+    /// Filters data[n-1], data[n-2], ..., data[0] in that order, in place (the backward
+    /// pass of zero-phase filtering).
+    void process_reversed(std::span<T> data) { run<true>(data.data(), data.data(), data.size()); }
 
 private:
+    /// Same arithmetic as process(x), on local copies of sections and state: a store to
+    /// out[i] may alias members of the same type, which would force the compiler to
+    /// reload the state after every sample.
+    template <bool Reverse>
+    void run(const T* in, T* out, std::size_t n) {
+        const std::size_t count = sos_.count;
+        Section<typename Arith::coeff> sec[kMaxSections];
+        state z[kMaxSections][2];
+        for (std::size_t k = 0; k < count; ++k) {
+            sec[k] = sos_.sections[k];
+            z[k][0] = z_.z[k][0];
+            z[k][1] = z_.z[k][1];
+        }
+        for (std::size_t j = 0; j < n; ++j) {
+            const std::size_t i = Reverse ? n - 1 - j : j;
+            state v = Arith::widen(in[i]);
+            for (std::size_t k = 0; k < count; ++k) {
+                const state y = Arith::mul(sec[k].b[0], v) + z[k][0];
+                z[k][0] = Arith::mul(sec[k].b[1], v) - Arith::mul(sec[k].a[1], y) + z[k][1];
+                z[k][1] = Arith::mul(sec[k].b[2], v) - Arith::mul(sec[k].a[2], y);
+                v = y;
+            }
+            out[i] = Arith::narrow(v);
+        }
+        for (std::size_t k = 0; k < count; ++k) {
+            z_.z[k][0] = z[k][0];
+            z_.z[k][1] = z[k][1];
+        }
+    }
+
     Sos<T> sos_{};
     SosState<T> z_{};
 };
@@ -278,8 +311,8 @@ Status sosfiltfilt(const Sos<T>& sos, std::span<const std::type_identity_t<T>> i
     // Backward pass from the end of the extension with steady state for its last value.
     const T y_last = edge > 0 ? tail[edge - 1] : out[n - 1];
     f.reset_steady(zi, y_last);
-    for (std::size_t j = edge; j-- > 0;) (void)f.process(tail[j]);
-    for (std::size_t i = n; i-- > 0;) out[i] = f.process(out[i]);
+    f.process_reversed(std::span<T>(tail.data(), edge));  // outputs cut off; state needed
+    f.process_reversed(out);
     return {};
 }
 
@@ -389,8 +422,9 @@ private:
     void backward(std::size_t end, std::size_t keep) {
         SosFilter<T> b(filter_.sos());
         b.reset_steady(zi_, y_[end - 1]);
+        // The warm-up part runs on a copy so that the forward output there survives.
         for (std::size_t i = end; i-- > keep;) (void)b.process(y_[i]);
-        for (std::size_t i = keep; i-- > 0;) y_[i] = b.process(y_[i]);
+        b.process_reversed(y_.first(keep));
     }
 
     SosFilter<T> filter_;
