@@ -10,15 +10,23 @@ Writes tests/common/golden/dsp_golden.hpp with
 The tables are kept small (a few hundred samples) because the same tests run on the
 Cortex-M4 in QEMU.
 
-Run from the repository root:  /usr/bin/python3 tests/golden/make_dsp_golden.py
+Run:  /usr/bin/python3 tests/golden/make_dsp_golden.py [output path]
 """
 import pathlib
+import sys
+
+# Python puts this script's directory first on sys.path; other golden scripts here (one
+# is named platform.py) would then shadow standard-library modules that numpy imports.
+_HERE = pathlib.Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if pathlib.Path(p or ".").resolve() != _HERE]
 
 import numpy as np
 import scipy
 from scipy import signal
 
-OUT = pathlib.Path(__file__).resolve().parent.parent / "common" / "golden" / "dsp_golden.hpp"
+# Optional argument: another output path (the reproducibility test writes elsewhere).
+OUT = (pathlib.Path(sys.argv[1]) if len(sys.argv) > 1
+       else pathlib.Path(__file__).resolve().parent.parent / "common" / "golden" / "dsp_golden.hpp")
 
 # (order, fc, fs): every row is compared coefficient by coefficient.
 DESIGNS = [

@@ -6,10 +6,16 @@ computed with Python integers (arithmetic) and numpy float64 (math functions; th
 error of ~1e-16 is far below the Q16 resolution of 1.5e-5). The C++ side checks
 arithmetic for equality and the math functions against the bounds of fixed.hpp.
 
-Run from the repository root:  /usr/bin/python3 tests/golden/make_fixed_golden.py
+Run:  /usr/bin/python3 tests/golden/make_fixed_golden.py [output path]
 """
 import math
 import pathlib
+import sys
+
+# Python puts this script's directory first on sys.path; other golden scripts here (one
+# is named platform.py) would then shadow standard-library modules that numpy imports.
+_HERE = pathlib.Path(__file__).resolve().parent
+sys.path[:] = [p for p in sys.path if pathlib.Path(p or ".").resolve() != _HERE]
 
 import numpy as np
 
@@ -17,7 +23,9 @@ F = 16
 ONE = 1 << F
 RAW_MAX = 2**31 - 1
 RAW_MIN = -(2**31)
-OUT = pathlib.Path(__file__).resolve().parent.parent / "common" / "golden" / "fixed_golden.hpp"
+# Optional argument: another output path (the reproducibility test writes elsewhere).
+OUT = (pathlib.Path(sys.argv[1]) if len(sys.argv) > 1
+       else pathlib.Path(__file__).resolve().parent.parent / "common" / "golden" / "fixed_golden.hpp")
 
 
 def sat(v):
