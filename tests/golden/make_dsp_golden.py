@@ -15,11 +15,6 @@ Run:  /usr/bin/python3 tests/golden/make_dsp_golden.py [output path]
 import pathlib
 import sys
 
-# Python puts this script's directory first on sys.path; other golden scripts here (one
-# is named platform.py) would then shadow standard-library modules that numpy imports.
-_HERE = pathlib.Path(__file__).resolve().parent
-sys.path[:] = [p for p in sys.path if pathlib.Path(p or ".").resolve() != _HERE]
-
 import numpy as np
 import scipy
 from scipy import signal

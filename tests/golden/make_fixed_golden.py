@@ -12,11 +12,6 @@ import math
 import pathlib
 import sys
 
-# Python puts this script's directory first on sys.path; other golden scripts here (one
-# is named platform.py) would then shadow standard-library modules that numpy imports.
-_HERE = pathlib.Path(__file__).resolve().parent
-sys.path[:] = [p for p in sys.path if pathlib.Path(p or ".").resolve() != _HERE]
-
 import numpy as np
 
 F = 16
