@@ -7,6 +7,7 @@
 #include "kinelog/kl1/gpio.hpp"
 #include "kinelog/kl1/regs_core.hpp"
 #include "kinelog/kl1/regs_periph.hpp"
+#include "kinelog/kl1/rtc_calendar.hpp"
 #include "kinelog/startup/startup.hpp"
 
 namespace kinelog::kl1 {
@@ -28,37 +29,6 @@ constexpr std::uint32_t kPriorityButton = 3;
 constexpr std::uint32_t kUniqueIdAddress = 0x1FFF'7A10;
 
 constexpr std::uint32_t kBatteryRatioMv = 3300u * 2u;  // VREF+ in mV times the 1/2 divider
-
-// Civil date <-> days since 1970-01-01 (proleptic Gregorian; H. Hinnant's algorithms).
-constexpr std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
-    y -= m <= 2;
-    const std::int64_t era = (y >= 0 ? y : y - 399) / 400;
-    const unsigned yoe = static_cast<unsigned>(y - era * 400);
-    const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
-    const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-    return era * 146097 + static_cast<std::int64_t>(doe) - 719468;
-}
-static_assert(days_from_civil(2000, 1, 1) == 10957);
-
-struct Civil {
-    std::int64_t year;
-    unsigned month, day;
-};
-constexpr Civil civil_from_days(std::int64_t z) {
-    z += 719468;
-    const std::int64_t era = (z >= 0 ? z : z - 146096) / 146097;
-    const unsigned doe = static_cast<unsigned>(z - era * 146097);
-    const unsigned yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
-    const unsigned doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    const unsigned mp = (5 * doy + 2) / 153;
-    const unsigned d = doy - (153 * mp + 2) / 5 + 1;
-    const unsigned m = mp < 10 ? mp + 3 : mp - 9;
-    return Civil{static_cast<std::int64_t>(yoe) + era * 400 + (m <= 2), m, d};
-}
-static_assert(civil_from_days(10957).year == 2000);
-
-constexpr std::uint32_t bcd(std::uint32_t v) { return ((v / 10) << 4) | (v % 10); }
-constexpr std::uint32_t from_bcd(std::uint32_t v) { return (v >> 4) * 10 + (v & 0xF); }
 
 template <class Pred>
 bool wait_ms(std::uint32_t limit_ms, Pred done) {
@@ -196,49 +166,13 @@ std::uint16_t Kl1Board::measure_battery_mv() {
 }
 
 fw::RtcTime Kl1Board::rtc_now() const {
-    using R = Rtc<Io>;
-    fw::RtcTime t{0, 0, false};
-    if (!rtc_ok_ || !R::ISR::any_set(rtc::isr_inits)) return t;
-    // Reading SSR then TR locks the shadow date until DR is read (§26.3.6).
-    const std::uint32_t ss = R::SSR::read() & 0xFFFFu;
-    const std::uint32_t tr = R::TR::read();
-    const std::uint32_t dr = R::DR::read();
-    const std::int64_t year = 2000 + static_cast<std::int64_t>(from_bcd((dr >> 16) & 0xFFu));
-    const unsigned month = static_cast<unsigned>(from_bcd((dr >> 8) & 0x1Fu));
-    const unsigned day = static_cast<unsigned>(from_bcd(dr & 0x3Fu));
-    const std::int64_t seconds = static_cast<std::int64_t>(from_bcd((tr >> 16) & 0x3Fu)) * 3600 +
-                                 static_cast<std::int64_t>(from_bcd((tr >> 8) & 0x7Fu)) * 60 +
-                                 static_cast<std::int64_t>(from_bcd(tr & 0x7Fu));
-    t.unix_seconds = days_from_civil(year, month, day) * 86400 + seconds;
-    const std::uint32_t fraction = ss > rtc::prediv_s ? 0 : rtc::prediv_s - ss;
-    t.milliseconds = static_cast<std::uint16_t>(fraction * 1000u / (rtc::prediv_s + 1u));
-    t.valid = true;
-    return t;
+    if (!rtc_ok_) return fw::RtcTime{0, 0, false};
+    const RtcReading r = RtcCalendar<Io>::read();
+    return fw::RtcTime{r.unix_seconds, r.milliseconds, r.valid};
 }
 
 void Kl1Board::rtc_set(std::int64_t unix_seconds) {
-    if (!rtc_ok_ || unix_seconds < 946'684'800 /* 2000-01-01 */) return;
-    using R = Rtc<Io>;
-    const std::int64_t days = unix_seconds / 86400;
-    const std::uint32_t sod = static_cast<std::uint32_t>(unix_seconds % 86400);
-    const Civil c = civil_from_days(days);
-    if (c.year > 2099) return;  // the RTC counts years 00..99
-    const std::uint32_t weekday = static_cast<std::uint32_t>((days + 3) % 7) + 1;  // 1 = Monday
-    // Calendar initialisation (§26.3.7): unlock, INIT, wait INITF, prescalers, TR/DR.
-    R::WPR::write(rtc::wpr_key1);
-    R::WPR::write(rtc::wpr_key2);
-    R::ISR::set(rtc::isr_init);
-    if (wait_ms(kRtcWaitMs, [] { return R::ISR::any_set(rtc::isr_initf); })) {
-        R::PRER::write(rtc::prediv_s);                            // synchronous first
-        R::PRER::write((rtc::prediv_a << 16) | rtc::prediv_s);   // then asynchronous
-        R::TR::write((bcd(sod / 3600) << 16) | (bcd(sod / 60 % 60) << 8) | bcd(sod % 60));
-        R::DR::write((bcd(static_cast<std::uint32_t>(c.year - 2000)) << 16) | (weekday << 13) |
-                     (bcd(c.month) << 8) | bcd(c.day));
-        R::ISR::clear(rtc::isr_init | rtc::isr_rsf);
-        (void)wait_ms(kRtcWaitMs, [] { return R::ISR::any_set(rtc::isr_rsf); });
-    }
-    R::ISR::clear(rtc::isr_init);
-    R::WPR::write(rtc::wpr_lock);
+    if (rtc_ok_) (void)RtcCalendar<Io>::set(unix_seconds);
 }
 
 void Kl1Board::set_led(bool on) { write_pin<GpioB<Io>>(kLedPin, on); }

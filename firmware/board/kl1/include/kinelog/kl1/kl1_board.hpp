@@ -19,9 +19,6 @@ inline constexpr std::size_t kButtonEdgeQueue = 8;
 /// LSE start-up is up to 2 s on a cold crystal (datasheet t_SU(LSE)); the RTC is simply
 /// reported invalid if it has not started by then.
 inline constexpr std::uint32_t kLseStartupTimeoutMs = 2000;
-/// Bound on the RTC's initialisation-mode and shadow-register waits (RM0090 §26.3.5:
-/// about two RTCCLK periods, 61 us).
-inline constexpr std::uint32_t kRtcWaitMs = 5;
 /// Bound on one software battery conversion (15 us at 21 MHz / 144 cycles).
 inline constexpr std::uint32_t kAdcSinglePolls = 100'000;
 
