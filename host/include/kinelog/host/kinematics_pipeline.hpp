@@ -111,7 +111,7 @@ struct PipelineOptions {
     AlphaSource alpha = AlphaSource::eq4;
     /// Static period [start, end) in seconds of capture time; empty: found automatically.
     std::optional<std::array<double, 2>> static_period_s;
-    double static_window_s = 1.0;        // length of the automatically found period
+    double static_window_s = 2.0;        // length of the automatically found period
     double static_max_gyro_rms = 0.05;   // rad/s about its mean, per segment
     double static_max_gravity_error = 0.10;  // |mean |f| / g - 1| per measurement point
     bool rezero_gyro = true;             // subtract each gyro's static-period mean
