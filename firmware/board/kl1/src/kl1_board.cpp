@@ -8,6 +8,7 @@
 #include "kinelog/kl1/regs_core.hpp"
 #include "kinelog/kl1/regs_periph.hpp"
 #include "kinelog/kl1/rtc_calendar.hpp"
+#include "kinelog/kl1/time_base.hpp"
 #include "kinelog/startup/startup.hpp"
 
 namespace kinelog::kl1 {
@@ -113,9 +114,7 @@ std::uint64_t Kl1Board::now_us() const {
         const std::uint32_t count = T5::CNT::read();
         const bool pending = T5::SR::any_set(tim::sr_uif);
         if (time_base_high_.load(std::memory_order_acquire) != high) continue;  // ISR ran
-        // An overflow not yet serviced (we run above its priority, or it is just pending).
-        const std::uint32_t wraps = high + ((pending && count < 0x8000'0000u) ? 1u : 0u);
-        return (static_cast<std::uint64_t>(wraps) << 32) | count;
+        return extend_time_base(high, count, pending);
     }
 }
 
