@@ -1,0 +1,162 @@
+// kinelog-bench-kinematics: frames/s of the offline kinematics pipeline on a simulated
+// 24 h recording in double, float and fixed point (block-wise zero-phase filtering, so
+// memory stays bounded), the process's peak memory, and the same figure for a numpy/scipy
+// implementation of the same steps (tests/bench/kinematics_numpy.py, run from here).
+//
+// The recording: the analytic walk of tests/support/synthetic_walk.hpp, 10 s of standing
+// and ramp, then 100 s of walking (90 whole strides) replayed to the length asked, so the
+// frames cost a copy and the timing is the pipeline's. Not a unit test: run it by hand.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "../support/synthetic_walk.hpp"
+#include "kinelog/fixed.hpp"
+#include "kinelog/host/kinematics_pipeline.hpp"
+#include "kinelog/host/zero_phase_stages.hpp"
+
+using namespace kinelog;
+using namespace kinelog::host;
+
+namespace {
+
+constexpr double kRateHz = 100.0;
+constexpr std::size_t kPrefixFrames = 1000;  // 10 s: standing 3 s, ramp 2 s, walking
+constexpr std::size_t kLoopFrames = 10000;   // 100 s = 90 strides at 0.9 Hz
+
+class ReplaySource final : public FrameSource {
+public:
+    ReplaySource(const std::vector<CaptureFrame>& chunk, std::size_t total) : chunk_(chunk), total_(total) {}
+    void rewind() override { n_ = 0; }
+    bool next(CaptureFrame& f) override {
+        if (n_ >= total_) return false;
+        const std::size_t i = n_ < kPrefixFrames ? n_ : kPrefixFrames + (n_ - kPrefixFrames) % kLoopFrames;
+        f = chunk_[i];
+        f.time_s = static_cast<double>(n_) / kRateHz;
+        ++n_;
+        return true;
+    }
+    double rate_hz() const override { return kRateHz; }
+    std::string name() const override { return "replayed walk"; }
+
+private:
+    const std::vector<CaptureFrame>& chunk_;
+    std::size_t total_;
+    std::size_t n_ = 0;
+};
+
+class ChecksumSink final : public KinematicsSink {
+public:
+    void write(const KinematicsFrame& f) override {
+        sum += f[KinematicsQuantity::shank_angle];
+        ++frames;
+    }
+    double sum = 0.0;
+    std::size_t frames = 0;
+};
+
+double peak_rss_mib() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_maxrss) / 1024.0;  // KiB on Linux
+}
+
+template <class T>
+void run(const char* type, const std::vector<CaptureFrame>& chunk, std::size_t total, const SessionSetup& setup,
+         double& fps_out) {
+    ReplaySource src(chunk, total);
+    const dsp::Sos<T> sos = design_low_pass<T>(LowPass{}, kRateHz);
+    BlockZeroPhaseStage<T> stage(sos, 4096);
+    ChecksumSink sink;
+    const auto t0 = std::chrono::steady_clock::now();
+    run_kinematics_pipeline<T>(src, setup, PipelineOptions{}, stage, sink);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    fps_out = static_cast<double>(total) / s;
+    std::printf("kinelog %-6s frames/s %12.0f  (%zu frames in %.2f s, %zu out, mean shank angle %.9g, peak RSS so far %.1f MiB)\n",
+                type, fps_out, total, s, sink.frames, sink.sum / static_cast<double>(sink.frames), peak_rss_mib());
+    std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    double hours = 24.0;
+    bool numpy = true;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        if (a == "--hours" && i + 1 < argc) {
+            hours = std::atof(argv[++i]);
+        } else if (a == "--no-numpy") {
+            numpy = false;
+        } else {
+            std::fprintf(stderr,
+                         "usage: %s [--hours H] [--no-numpy]\n"
+                         "  --hours H    length of the simulated recording (default 24)\n"
+                         "  --no-numpy   skip the numpy/scipy peer run\n",
+                         argv[0]);
+            return a == "--help" ? 0 : 2;
+        }
+    }
+    const auto total = static_cast<std::size_t>(hours * 3600.0 * kRateHz);
+    if (total < kPrefixFrames + 1000) {
+        std::fprintf(stderr, "recording too short\n");
+        return 2;
+    }
+    testing::SyntheticWalkConfig cfg;
+    cfg.duration_s = static_cast<double>(kPrefixFrames + kLoopFrames) / kRateHz;
+    cfg.noise_v = 0.002;
+    const testing::SyntheticWalk walk(cfg);
+    std::vector<CaptureFrame> chunk;
+    for (std::size_t n = 0; n < kPrefixFrames + kLoopFrames; ++n) chunk.push_back(walk.frame(n));
+    std::printf("recording: %.1f h at %.0f Hz = %zu frames (ten channels)\n", hours, kRateHz, total);
+
+    double fps_double = 0.0, fps_float = 0.0, fps_fixed = 0.0;
+    run<double>("double", chunk, total, walk.setup(), fps_double);
+    run<float>("float", chunk, total, walk.setup(), fps_float);
+    run<fix_t>("fixed", chunk, total, walk.setup(), fps_fixed);
+    const double peak = peak_rss_mib();
+    std::printf("kinelog peak memory (RSS): %.1f MiB (limit 256 MiB): %s\n", peak, peak < 256.0 ? "ok" : "OVER");
+
+    int status = peak < 256.0 ? 0 : 1;
+    if (numpy) {
+        const auto dir = std::filesystem::temp_directory_path() / ("kinelog-bench-" + std::to_string(::getpid()));
+        std::filesystem::create_directories(dir);
+        const auto cap = dir / "chunk.csv";
+        const auto cal = dir / "setup.txt";
+        {
+            Capture c;
+            for (const auto& f : chunk) c.push_back(f);
+            write_capture_csv(cap.string(), c);
+            std::ofstream o(cal);
+            o.precision(17);
+            for (const auto& ch : walk.setup().channels) o << ch.offset_v << ' ' << ch.gain << '\n';
+            o << walk.setup().shank_r1_m << ' ' << walk.setup().shank_r2_m << '\n'
+              << walk.setup().thigh_r1_m << ' ' << walk.setup().thigh_r2_m << '\n'
+              << walk.setup().gravity_m_s2 << " 0\n";
+        }
+        const std::string cmd = "/usr/bin/python3 " KINELOG_BENCH_DIR "/kinematics_numpy.py " + cap.string() + " " +
+                                cal.string() + " " + std::to_string(kPrefixFrames) + " " + std::to_string(total);
+        FILE* p = ::popen(cmd.c_str(), "r");
+        char line[512];
+        std::string out;
+        while (p && std::fgets(line, sizeof line, p)) out += line;
+        const int rc = p ? ::pclose(p) : -1;
+        std::filesystem::remove_all(dir);
+        double fps_np = 0.0, rss_np = 0.0;
+        if (rc != 0 || std::sscanf(out.c_str(), "frames_per_s=%lf peak_rss_mib=%lf", &fps_np, &rss_np) != 2) {
+            std::printf("numpy/scipy run failed (%d): %s\n", rc, out.c_str());
+            return 1;
+        }
+        std::printf("numpy/scipy    frames/s %12.0f  (%s)", fps_np, out.c_str());
+        const double speedup = fps_double / fps_np;
+        std::printf("double vs numpy/scipy: %.2fx (required >= 3x): %s\n", speedup, speedup >= 3.0 ? "ok" : "TOO SLOW");
+        if (speedup < 3.0) status = 1;
+    }
+    return status;
+}
