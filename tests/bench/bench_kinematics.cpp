@@ -153,7 +153,8 @@ int main(int argc, char** argv) {
             std::printf("numpy/scipy run failed (%d): %s\n", rc, out.c_str());
             return 1;
         }
-        std::printf("numpy/scipy    frames/s %12.0f  (%s)", fps_np, out.c_str());
+        while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+        std::printf("numpy/scipy    frames/s %12.0f  (%s)\n", fps_np, out.c_str());
         const double speedup = fps_double / fps_np;
         std::printf("double vs numpy/scipy: %.2fx (required >= 3x): %s\n", speedup, speedup >= 3.0 ? "ok" : "TOO SLOW");
         if (speedup < 3.0) status = 1;
