@@ -46,6 +46,8 @@ add_library(kinelog_startup OBJECT
 target_include_directories(kinelog_startup PUBLIC ${KINELOG_FW_DIR}/startup/include
                                                   ${KINELOG_FW_DIR}/board/kl1/include)
 target_link_libraries(kinelog_startup PRIVATE kinelog_warnings)
+set_source_files_properties(${KINELOG_FW_DIR}/startup/src/reset.cpp PROPERTIES
+    COMPILE_OPTIONS -fno-tree-loop-distribute-patterns)
 
 set(KINELOG_LINKER_SCRIPT ${KINELOG_FW_DIR}/startup/stm32f405rg.ld)
 

@@ -1,7 +1,9 @@
 // The logger image (kinelog-fw.elf): boots the KL-1, brings the board layer up and runs
 // the main loop. Never uses semihosting: a BKPT without a debugger attached faults on a
 // real board.
+#include <cstddef>
 #include <cstdint>
+#include <new>
 
 #include "kinelog/kl1/kl1_board.hpp"
 #include "kinelog/startup/startup.hpp"
@@ -16,11 +18,16 @@ constexpr std::uint32_t kBlinkHalfPeriodMsHse = 500;
 constexpr std::uint32_t kBlinkHalfPeriodMsHsi = 125;
 constexpr std::uint32_t kBlinkHalfPeriodMsNoFlash = 50;
 
+// The board lives for the whole run and is never destroyed: constructed in place in static
+// storage, so no destructor is registered (which would pull newlib's atexit and its
+// 1 KiB reentrancy structure into the image).
+alignas(kinelog::kl1::Kl1Board) std::byte g_board_storage[sizeof(kinelog::kl1::Kl1Board)];
+
 }  // namespace
 
 int main() {
     const startup::BootReport boot = startup::boot(startup::BootOptions{.start_watchdog = true});
-    static kinelog::kl1::Kl1Board board(boot);
+    kinelog::kl1::Kl1Board& board = *new (g_board_storage) kinelog::kl1::Kl1Board(boot);
     board.bring_up();
     kinelog::fw::FlashInfo flash_info{};
     const bool flash_ok = board.flash().init(flash_info) == kinelog::fw::FlashStatus::ok;

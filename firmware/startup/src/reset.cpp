@@ -22,8 +22,9 @@ int main();
 
 namespace {
 
-// Word loops instead of memcpy/memset: newlib's versions may be built for a different
-// alignment assumption, and these run before anything is initialised.
+// Word loops instead of memcpy/memset, so the start-up code depends on no library code
+// (the build compiles this file with -fno-tree-loop-distribute-patterns, which keeps GCC
+// from turning the loops back into memcpy/memset calls).
 inline void copy_words(std::uint32_t* dst, const std::uint32_t* end, const std::uint32_t* src) {
     while (dst < end) *dst++ = *src++;
 }
