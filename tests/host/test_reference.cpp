@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <sys/wait.h>
 #include <iterator>
 #include <fstream>
 #include <limits>
@@ -392,4 +393,27 @@ TEST(ReferenceRealData, QualisysC3dKneeAngle) {
             EXPECT_GE(v * 180.0 / M_PI, -5.0);
             EXPECT_LE(v * 180.0 / M_PI, 75.0);
         }
+}
+
+// Malformed input through the command line: status 1 and the message with file, line
+// and column; a usage error: status 2.
+TEST(ReferenceCli, MalformedInputExitsOneWithWhere) {
+    const std::string dir = ::testing::TempDir();
+    const std::string bad = dir + "/bad-markers.csv";
+    {
+        std::ofstream o(bad);
+        o << "# units: m\ntime_s,RGTRO.x,RGTRO.y\n0,1,2\n0.01,nan,2\n";
+    }
+    const std::string log = dir + "/bad-markers.log";
+    const std::string bin = KINELOG_BIN_DIR;
+    const int status = std::system((bin + "/kinelog reference '" + bad + "' 2>'" + log + "'").c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1);
+    std::ifstream l(log);
+    const std::string text((std::istreambuf_iterator<char>(l)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find(bad + ":4:6: not a finite number in column 'RGTRO.x'"), std::string::npos) << text;
+
+    const int usage = std::system((bin + "/kinelog compare --max-lag -1 a b 2>/dev/null").c_str());
+    ASSERT_TRUE(WIFEXITED(usage));
+    EXPECT_EQ(WEXITSTATUS(usage), 2);
 }
