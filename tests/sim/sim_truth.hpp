@@ -4,41 +4,20 @@
 #pragma once
 
 #include <array>
-#include <cmath>
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include "kinelog/fw/board.hpp"
 #include "kinelog/fw/sampler.hpp"
 #include "kinelog/host/capture_csv.hpp"
 #include "kinelog/sampling.hpp"
+#include "kinelog/sim/synthetic_capture.hpp"
 
 namespace kinelog::simtest {
 
-/// A capture with gait-like content: per channel a 1 Hz stride fundamental and two
-/// harmonics around 1.65 V, plus 1-1.5 mV of seeded white noise (the board's sensor noise).
+/// The synthetic test capture of the simulator (sinusoids and sensor noise).
 inline host::Capture synthetic_walk(double seconds, std::uint64_t seed, double rate_hz = 100.0) {
-    host::Capture c;
-    c.metadata.set("source", "synthetic walk for simulator tests");
-    std::mt19937_64 rng(seed);
-    std::normal_distribution<double> noise(0.0, 1.0);
-    const auto n = static_cast<std::size_t>(seconds * rate_hz);
-    for (std::size_t i = 0; i < n; ++i) {
-        host::CaptureFrame f;
-        f.time_s = double(i) / rate_hz;
-        for (std::size_t k = 0; k < host::kCaptureChannels; ++k) {
-            const bool gyro = k % 5 == 4;
-            const double a = gyro ? 0.9 : 0.35;
-            const double phase = 0.4 * double(k);
-            const double w = 2.0 * M_PI * 0.95;
-            f.volts[k] = 1.65 + a * std::sin(w * f.time_s + phase) +
-                         0.3 * a * std::sin(2.0 * w * f.time_s + 2.0 * phase) +
-                         0.1 * a * std::sin(3.0 * w * f.time_s) + (gyro ? 0.0015 : 0.001) * noise(rng);
-        }
-        c.push_back(f);
-    }
-    return c;
+    return sim::synthetic_capture(seconds, seed, rate_hz);
 }
 
 /// One sampling run (a start_sampling() after power-on): its frames as the ADC model

@@ -9,9 +9,11 @@
 namespace kinelog::sim {
 
 std::uint16_t quantise_volts(double volts) {
+    constexpr double kCodesPerVolt = 1.0 / sampling::kAdcLsbVolts;
     const double clipped = volts < 0.0 ? 0.0 : (volts > sampling::kAdcReferenceVolts ? sampling::kAdcReferenceVolts : volts);
-    const double code = std::floor(clipped / sampling::kAdcLsbVolts + 0.5);
-    return code >= double(sampling::kAdcCodeMax) ? sampling::kAdcCodeMax : static_cast<std::uint16_t>(code);
+    // Non-negative, so truncation after +0.5 is round-half-up.
+    const auto code = static_cast<std::uint32_t>(clipped * kCodesPerVolt + 0.5);
+    return code >= sampling::kAdcCodeMax ? sampling::kAdcCodeMax : static_cast<std::uint16_t>(code);
 }
 
 AdcModel::AdcModel(const host::Capture& capture, double capture_start_s, bool loop)
@@ -22,6 +24,20 @@ AdcModel::AdcModel(const host::Capture& capture, double capture_start_s, bool lo
     t0_s_ = capture.time_s.front();
     dt_s_ = (capture.time_s.back() - t0_s_) / double(capture.size() - 1);
     duration_s_ = dt_s_ * double(capture.size());  // a looped capture repeats every N samples
+    const std::size_t n = capture.size();
+    table_.resize(n * sampling::kSensorChannelCount * 2);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t j = i + 1 == n ? (loop ? 0 : i) : i + 1;
+        for (std::size_t c = 0; c < sampling::kSensorChannelCount; ++c) {
+            const std::vector<double>& v = capture.volts[c];
+            table_[(i * sampling::kSensorChannelCount + c) * 2] = v[i];
+            table_[(i * sampling::kSensorChannelCount + c) * 2 + 1] = v[j] - v[i];
+        }
+    }
+    for (std::uint32_t c = 0; c < sampling::kSensorChannelCount; ++c) {
+        hold_samples_[c] = sampling::adc_hold_offset_s(c) / dt_s_;
+    }
+    battery_code_ = quantise_volts(battery_(0.0) / sampling::kBatteryDivider);
 }
 
 double AdcModel::pin_volts(std::uint32_t channel, double t_s) const {
@@ -44,31 +60,64 @@ std::uint16_t AdcModel::convert(std::uint32_t channel, double t_s) const {
 }
 
 void AdcModel::fill_block(std::uint64_t first_trigger_us, fw::AdcBlock& block) const {
-    // The hot loop of a long simulation (16 x 11 conversions per frame): positions in
-    // the capture are computed once per block and stepped, not recomputed with fmod.
-    const double n = double(capture_.size());
-    double hold_samples[sampling::kChannelCount];
-    for (std::uint32_t c = 0; c < sampling::kChannelCount; ++c) {
-        hold_samples[c] = sampling::adc_hold_offset_s(c) / dt_s_;
-    }
+    // The hot loop of a long simulation (16 x 11 conversions per frame): the capture
+    // position is found once per scan; the ten sensor channels' hold instants lie within
+    // 82 us of it, so each is that position plus a constant, stepping at most one sample
+    // on; values and slopes come from one interleaved table.
+    const std::size_t n = capture_.size();
+    const double nd = double(n);
     const double step = double(sampling::kScanPeriodUs) * 1e-6 / dt_s_;
     const double first_s = double(first_trigger_us) * 1e-6;
     double x0 = (first_s - start_s_) / dt_s_;
     if (loop_) {
-        x0 = std::fmod(x0, n);
+        x0 = std::fmod(x0, nd);
         if (x0 < 0.0) {
-            x0 += n;
+            x0 += nd;
         }
     }
     std::size_t k = 0;
     for (std::uint32_t scan = 0; scan < sampling::kOversampling; ++scan) {
-        const double trigger_s = first_s + double(scan) * double(sampling::kScanPeriodUs) * 1e-6;
-        const double xs = x0 + double(scan) * step;
-        for (std::uint32_t c = 0; c < sampling::kSensorChannelCount; ++c) {
-            block.raw[k++] = quantise_volts(at_position(c, xs + hold_samples[c]));
+        double xs = x0 + double(scan) * step;
+        std::size_t i = 0;
+        double f = 0.0;
+        bool hold_end = false;
+        if (loop_) {
+            while (xs >= nd) {
+                xs -= nd;
+            }
+            i = static_cast<std::size_t>(xs);
+            f = xs - double(i);
+        } else if (xs <= 0.0) {
+            i = 0;
+            f = 0.0;
+            hold_end = true;
+        } else if (xs >= nd - 1.0) {
+            i = n - 1;
+            hold_end = true;
+        } else {
+            i = static_cast<std::size_t>(xs);
+            f = xs - double(i);
         }
-        block.raw[k++] = convert(sampling::kBatteryChannel,
-                                 trigger_s + sampling::adc_hold_offset_s(sampling::kBatteryChannel));
+        for (std::uint32_t c = 0; c < sampling::kSensorChannelCount; ++c) {
+            std::size_t ii = i;
+            double fc = hold_end ? 0.0 : f + hold_samples_[c];
+            if (fc >= 1.0) {
+                fc -= 1.0;
+                ii = ii + 1 == n ? (loop_ ? 0 : ii) : ii + 1;
+                if (!loop_ && ii == n - 1) {
+                    fc = 0.0;
+                }
+            }
+            const double* entry = &table_[(ii * sampling::kSensorChannelCount + c) * 2];
+            block.raw[k++] = quantise_volts(entry[0] + entry[1] * fc);
+        }
+        if (battery_constant_) {
+            block.raw[k++] = battery_code_;
+        } else {
+            const double trigger_s = first_s + double(scan) * double(sampling::kScanPeriodUs) * 1e-6;
+            block.raw[k++] = convert(sampling::kBatteryChannel,
+                                     trigger_s + sampling::adc_hold_offset_s(sampling::kBatteryChannel));
+        }
     }
     block.first_trigger_us = first_trigger_us;
 }

@@ -118,8 +118,7 @@ void SimBoard::deliver_due_events() {
     }
     while (sampling_ && block_ready_us(next_sequence_) <= now) {
         fw::AdcBlock* slot = queue_.begin_push_from_isr();
-        fw::AdcBlock dropped{};
-        fw::AdcBlock& block = slot != nullptr ? *slot : dropped;
+        fw::AdcBlock& block = slot != nullptr ? *slot : dropped_;  // filled in full below
         adc_.fill_block(block_first_trigger_us(next_sequence_), block);
         block.sequence = next_sequence_;
         if (slot != nullptr) {

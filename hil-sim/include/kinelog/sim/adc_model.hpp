@@ -8,9 +8,11 @@
 
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "kinelog/fw/board.hpp"
 #include "kinelog/host/capture_csv.hpp"
+#include "kinelog/sampling.hpp"
 
 namespace kinelog::sim {
 
@@ -22,7 +24,10 @@ public:
     AdcModel(const host::Capture& capture, double capture_start_s, bool loop);
 
     /// Cell voltage of the battery as a function of virtual time.
-    void set_battery(std::function<double(double t_s)> cell_volts) { battery_ = std::move(cell_volts); }
+    void set_battery(std::function<double(double t_s)> cell_volts) {
+        battery_ = std::move(cell_volts);
+        battery_constant_ = false;
+    }
 
     /// The 12-bit code of `channel` held at virtual time `t_s`.
     std::uint16_t convert(std::uint32_t channel, double t_s) const;
@@ -46,6 +51,11 @@ private:
     double dt_s_ = 0.01;
     double duration_s_ = 0.0;
     std::function<double(double)> battery_;
+    bool battery_constant_ = true;  // the default steady cell: one code for every scan
+    std::uint16_t battery_code_ = 0;
+    /// Per sample and sensor channel: value and slope to the next sample (interleaved).
+    std::vector<double> table_;
+    double hold_samples_[sampling::kSensorChannelCount] = {};
 };
 
 /// 12-bit quantiser of the ADC: clip to 0..VREF, round to the nearest code.

@@ -79,6 +79,7 @@ private:
     const AdcModel& adc_;
     SimFlash& flash_;
     fw::AdcBlockQueue queue_;
+    fw::AdcBlock dropped_{};  // where a block the full queue refuses is converted
     bool sampling_ = false;
     std::uint64_t sampling_start_us_ = 0;
     std::uint32_t next_sequence_ = 0;
