@@ -1,17 +1,19 @@
 #include "kinelog/logfmt.hpp"
 
-#include <bit>
 #include <cstring>
 
-#include "logfmt_bytes.hpp"
+#include "kinelog/crc.hpp"
+#include "kinelog/endian.hpp"
 
 namespace kinelog::logfmt {
 
-using detail::crc32c;
-using detail::get16;
-using detail::get32;
-using detail::put16;
-using detail::put32;
+namespace {
+constexpr auto put16 = le::store_u16;
+constexpr auto put32 = le::store_u32;
+constexpr auto get16 = le::load_u16;
+constexpr auto get32 = le::load_u32;
+std::uint32_t crc32c(const std::uint8_t* data, std::size_t n) { return crc::crc32c(data, n); }
+}  // namespace
 
 // --- sector header -------------------------------------------------------------------------
 
@@ -120,10 +122,12 @@ void decode_frame(Encoding encoding, const std::uint8_t* data, std::size_t index
 // --- records -----------------------------------------------------------------------------------
 
 std::uint32_t record_crc(const std::uint8_t* record, std::uint16_t length) {
-    std::uint32_t crc = detail::crc32c_update(detail::kCrc32cInit, record, 4);
+    crc::Crc32c crc;
+    crc.update(std::span<const std::uint8_t>(record, 4));
     if (length > kRecordHeaderSize)
-        crc = detail::crc32c_update(crc, record + kRecordHeaderSize, length - kRecordHeaderSize);
-    return crc ^ detail::kCrc32cInit;
+        crc.update(std::span<const std::uint8_t>(record + kRecordHeaderSize,
+                                                 length - kRecordHeaderSize));
+    return crc.value();
 }
 
 void seal_record(std::uint8_t* record, RecordType type, std::uint8_t flags, std::uint16_t length) {
@@ -134,8 +138,8 @@ void seal_record(std::uint8_t* record, RecordType type, std::uint8_t flags, std:
 }
 
 namespace {
-void put_float(std::uint8_t* p, float f) { put32(p, std::bit_cast<std::uint32_t>(f)); }
-float get_float(const std::uint8_t* p) { return std::bit_cast<float>(get32(p)); }
+constexpr auto put_float = le::store_f32;
+constexpr auto get_float = le::load_f32;
 }  // namespace
 
 void encode_session_start(const SessionStart& s, std::uint8_t* p) {

@@ -1,0 +1,128 @@
+#include "kinelog/fw/flash_log.hpp"
+
+#include <cstring>
+
+#include "kinelog/version.hpp"
+
+namespace kinelog::fw {
+
+namespace lf = kinelog::logfmt;
+
+LogResult FlashLog::status() const {
+    switch (writer_.state()) {
+        case WriterState::error: return LogResult::error;
+        case WriterState::full: return LogResult::full;
+        default: return LogResult::ok;
+    }
+}
+
+LogResult FlashLog::recover() {
+    FlashInfo info{};
+    if (board_.flash().init(info) != FlashStatus::ok || info.size_bytes < 3 * lf::kSectorSize)
+        return LogResult::error;
+    writer_.set_extent(0, info.size_bytes / lf::kSectorSize);
+    return writer_.recover(recovery_) == FlashStatus::ok ? LogResult::ok : LogResult::error;
+}
+
+LogResult FlashLog::begin_session(const SessionStart& start) {
+    lf::SessionStart s{};
+    const RtcTime& t = start.start_time;
+    if (t.valid && t.unix_seconds > 0 && t.unix_seconds <= 0xFFFFFFFFll) {
+        s.rtc_start_unix_s = static_cast<std::uint32_t>(t.unix_seconds);
+        s.rtc_start_ms = t.milliseconds;
+    }
+    s.leg = static_cast<std::uint8_t>(start.config.leg == Leg::left ? lf::Leg::left : lf::Leg::right);
+    s.ring_policy = static_cast<std::uint8_t>(start.config.ring == RingPolicy::stop_when_full
+                                                  ? lf::RingPolicy::stop_when_full
+                                                  : lf::RingPolicy::overwrite_oldest);
+    s.frame_rate_mhz = sampling::kFrameRateHz * 1000u;
+    s.oversampling = static_cast<std::uint16_t>(sampling::kOversampling);
+    s.encoding = static_cast<std::uint8_t>(lf::Encoding::le16);
+    s.channel_count = static_cast<std::uint8_t>(lf::kChannelCount);
+    for (std::uint8_t c = 0; c < lf::kChannelCount; ++c) s.channel_map[c] = c;
+    s.channel_map[11] = 0xFF;
+    s.adc_reference_uv = 3'300'000u;  // sampling::kAdcReferenceVolts
+    s.count_scale = static_cast<std::uint32_t>(sampling::kOversampling << sampling::kAdcBits);
+    s.shank_r1_m = start.config.r1_m[0];
+    s.shank_r2_m = start.config.r2_m[0];
+    s.thigh_r1_m = start.config.r1_m[1];
+    s.thigh_r2_m = start.config.r2_m[1];
+    s.calibration_valid = 0;  // calibration is made on the host (kinelog calibrate)
+    static_assert(kSubjectLabelLength <= lf::kSubjectLabelSize);
+    std::memcpy(s.subject, start.config.subject.data(), kSubjectLabelLength);
+    std::strncpy(s.firmware_version, kVersionString, lf::kFirmwareVersionSize - 1);
+    std::memcpy(s.board_id, start.board_id.data(), lf::kBoardIdSize);
+    end_pending_ = false;
+    frames_dropped_ = 0;
+    if (writer_.begin_session(s)) return LogResult::ok;
+    return writer_.state() == WriterState::error ? LogResult::error : LogResult::full;
+}
+
+LogResult FlashLog::append(const sampling::Frame& frame) {
+    if (writer_.state() != WriterState::recording) return status();
+    lf::Frame f{};
+    f.counts = frame.counts;
+    // A refused frame is dropped (the seam never waits); its index stays a gap in the log.
+    if (!writer_.push_frame(f, frame.index)) {
+        if (writer_.state() == WriterState::recording) ++frames_dropped_;
+    }
+    return status();
+}
+
+LogResult FlashLog::event(LogEvent kind, std::uint32_t frame_index, std::uint32_t value) {
+    if (writer_.state() != WriterState::recording) return status();
+    lf::EventKind k = lf::EventKind::error;
+    std::int32_t v = static_cast<std::int32_t>(value);
+    switch (kind) {
+        case LogEvent::button: k = lf::EventKind::button; break;
+        case LogEvent::battery_low: k = lf::EventKind::battery; break;
+        case LogEvent::adc_overrun: k = lf::EventKind::overrun; break;
+        case LogEvent::flash_error:
+            k = lf::EventKind::error;
+            v = static_cast<std::int32_t>(lf::ErrorCode::flash_io);
+            break;
+    }
+    writer_.push_event(k, v, frame_index);
+    return status();
+}
+
+LogResult FlashLog::end_session(SessionEndReason reason) {
+    if (writer_.state() == WriterState::full) return LogResult::ok;  // ended itself
+    if (writer_.state() != WriterState::recording) return status();
+    end_pending_ = true;
+    end_reason_ = reason;
+    return poll();
+}
+
+LogResult FlashLog::poll() {
+    if (end_pending_ && writer_.state() == WriterState::recording) {
+        lf::EndReason r = lf::EndReason::button;
+        switch (end_reason_) {
+            case SessionEndReason::button: r = lf::EndReason::button; break;
+            case SessionEndReason::usb: r = lf::EndReason::usb; break;
+            case SessionEndReason::battery: r = lf::EndReason::battery_low; break;
+            case SessionEndReason::log_full: r = lf::EndReason::log_full; break;
+            case SessionEndReason::fault: r = lf::EndReason::error; break;
+        }
+        const RtcTime t = board_.rtc_now();
+        const bool rtc_ok = t.valid && t.unix_seconds > 0 && t.unix_seconds <= 0xFFFFFFFFll;
+        // No free page buffer: retried at the next poll, after a program completes.
+        if (writer_.end_session(r, rtc_ok ? static_cast<std::uint32_t>(t.unix_seconds) : 0u,
+                                rtc_ok ? t.milliseconds : std::uint16_t{0}))
+            end_pending_ = false;
+    } else if (writer_.state() != WriterState::recording) {
+        end_pending_ = false;
+    }
+    writer_.poll();
+    return writer_.state() == WriterState::error ? LogResult::error : LogResult::ok;
+}
+
+bool FlashLog::idle() const { return !end_pending_ && writer_.flushed(); }
+
+std::uint64_t FlashLog::next_poll_us() const {
+    if (writer_.flash_busy()) return board_.now_us() + kFlashPollIntervalUs;
+    if (end_pending_ || writer_.pages_pending()) return 0;
+    return kNever;
+}
+
+}  // namespace kinelog::fw
