@@ -16,12 +16,16 @@ LogResult FlashLog::status() const {
     }
 }
 
-LogResult FlashLog::recover() {
+LogResult FlashLog::recover(Recovery& found) {
+    found = Recovery{};
     FlashInfo info{};
     if (board_.flash().init(info) != FlashStatus::ok || info.size_bytes < 3 * lf::kSectorSize)
         return LogResult::error;
     writer_.set_extent(0, info.size_bytes / lf::kSectorSize);
-    return writer_.recover(recovery_) == FlashStatus::ok ? LogResult::ok : LogResult::error;
+    if (writer_.recover(recovery_) != FlashStatus::ok) return LogResult::error;
+    found.session_was_open = recovery_.sealed_truncated;
+    found.sealed_session_id = recovery_.truncated_session_id;
+    return LogResult::ok;
 }
 
 LogResult FlashLog::begin_session(const SessionStart& start) {

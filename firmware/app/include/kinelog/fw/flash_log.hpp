@@ -21,7 +21,7 @@ public:
     /// The log takes the whole chip (its size is read at recover()).
     explicit FlashLog(Board& board) : board_(board), writer_(board.flash(), 0, 0) {}
 
-    LogResult recover() override;
+    LogResult recover(Recovery& found) override;
     LogResult begin_session(const SessionStart& start) override;
     LogResult append(const sampling::Frame& frame) override;
     LogResult event(LogEvent kind, std::uint32_t frame_index, std::uint32_t value) override;
