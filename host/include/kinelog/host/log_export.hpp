@@ -1,0 +1,53 @@
+// What `kinelog sessions` and `kinelog export` print: the session listing with damage
+// reported sector by sector, and a session as raw counts, as a capture CSV in volts
+// (docs/formats.md, so it feeds `kinelog kinematics`), or calibrated to m/s^2 and rad/s.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+#include "kinelog/host/capture_csv.hpp"
+#include "kinelog/host/log_decoder.hpp"
+
+namespace kinelog::host {
+
+/// "2026-12-13T14:00:00.000Z", or "unset" when the RTC was not set.
+std::string format_rtc(std::uint32_t unix_s, std::uint16_t ms);
+
+/// The listing: one line per session, then every problem, sector by sector.
+void print_sessions(std::ostream& out, const DecodedLog& log, const std::string& image_name);
+
+/// The frames [from, to] (indices, inclusive) of a session to export; both default to
+/// the session's first and last frame. Throws InputError when the range is empty or
+/// crosses a gap (a capture must be uniformly sampled).
+struct FrameRange {
+    std::size_t begin;  // positions in DecodedSession::frames
+    std::size_t end;
+};
+FrameRange select_frames(const DecodedSession& session, std::optional<std::uint32_t> from,
+                         std::optional<std::uint32_t> to, const std::string& image_name);
+
+/// As select_frames, but gaps inside the range are allowed (for the counts export).
+FrameRange select_frames_allowing_gaps(const DecodedSession& session,
+                                       std::optional<std::uint32_t> from,
+                                       std::optional<std::uint32_t> to,
+                                       const std::string& image_name);
+
+/// Picks a session by id (nullopt: the newest); throws InputError if absent.
+const DecodedSession& pick_session(const DecodedLog& log, std::optional<std::uint32_t> id,
+                                   const std::string& image_name);
+
+/// Capture (volts at the ADC pins) of a session's frames, with the session's metadata.
+Capture session_capture(const DecodedSession& session, FrameRange range);
+
+/// Raw counts: frame,<11 channels incl. battery> as integers.
+void write_counts_csv(std::ostream& out, const DecodedSession& session, FrameRange range);
+
+/// Calibrated: time_s,<10 channels> in m/s^2 (accelerometers) and rad/s (gyros), from the
+/// session's calibration; throws InputError if the session carries none.
+void write_calibrated_csv(std::ostream& out, const DecodedSession& session, FrameRange range,
+                          const std::string& image_name);
+
+}  // namespace kinelog::host

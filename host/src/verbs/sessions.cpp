@@ -1,0 +1,48 @@
+// kinelog sessions IMAGE: lists the sessions of a flash image or dump, and every damaged
+// sector and page.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+#include "kinelog/host/input_error.hpp"
+#include "kinelog/host/log_decoder.hpp"
+#include "kinelog/host/log_export.hpp"
+#include "verb.hpp"
+
+namespace {
+
+int run_sessions(int argc, char** argv) {
+    CLI::App app{"List the sessions in a flash image or dump of the logger (start time, "
+                 "duration, frames, gaps, truncation, integrity), then every damaged sector "
+                 "and page. Everything intact is decoded, whatever the damage.",
+                 "kinelog sessions"};
+    std::string image;
+    bool check = false;
+    app.add_option("IMAGE", image, "flash image or dump (raw bytes of the chip, any size in whole 4 KiB sectors)")
+        ->required();
+    app.add_flag("--check", check,
+                 "exit with status 1 if any sector or page is damaged or any session lacks frames");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? 0 : 2;
+    }
+    try {
+        const kinelog::host::DecodedLog log = kinelog::host::decode_log_file(image);
+        kinelog::host::print_sessions(std::cout, log, image);
+        if (check) {
+            bool sound = log.damaged_sectors == 0 && log.damaged_pages == 0;
+            for (const auto& s : log.sessions) sound = sound && s.intact();
+            if (!sound) return 1;
+        }
+        return 0;
+    } catch (const kinelog::host::InputError& e) {
+        std::fprintf(stderr, "kinelog sessions: %s\n", e.what());
+        return 1;
+    }
+}
+
+}  // namespace
+
+KINELOG_VERB("sessions", "list the sessions in a flash image, with damage sector by sector", run_sessions);
