@@ -19,3 +19,10 @@ cmake --preset asan
 cmake --build --preset asan -j "$jobs"
 echo "== test: asan preset"
 ctest --preset asan -j "$jobs"
+
+echo "== fuzz: flash-image decoder, bounded (fuzz preset, clang + libFuzzer)"
+cmake --preset fuzz
+cmake --build --preset fuzz -j "$jobs" --target fuzz_log_decoder
+mkdir -p build-fuzz/corpus/log_decoder
+build-fuzz/bin/fuzz_log_decoder -max_total_time=60 -max_len=65536 -rss_limit_mb=2048 \
+    -print_final_stats=1 build-fuzz/corpus/log_decoder

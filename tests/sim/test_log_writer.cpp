@@ -328,3 +328,35 @@ TEST(LogWriter, SeededPowerCutsLoseOnlyBufferedFrames) {
 }
 
 }  // namespace
+
+namespace {
+
+// The capacity in docs/log-format.md, from what the writer really puts in a sector: the
+// frame indices of consecutive sector headers differ by the frames each sector holds.
+TEST(LogWriter, CapacityFromMeasuredFormatOverhead) {
+    Rig rig(1u << 20, NorTiming::typical, 11);
+    std::uint32_t n = 0;
+    ASSERT_TRUE(rig.writer->begin_session(start_record(lf::RingPolicy::overwrite_oldest)));
+    rig.record(30 * 150 + 77, n);
+    ASSERT_TRUE(rig.writer->end_session(lf::EndReason::button, 0, 0));
+    rig.run_until_flushed();
+    const auto image = rig.chip.contents();
+    std::vector<std::uint32_t> first;
+    for (std::uint32_t s = 0; s < image.size() / lf::kSectorSize; ++s) {
+        lf::SectorHeader h{};
+        if (lf::decode_sector_header(image.data() + s * lf::kSectorSize, h) == lf::HeaderStatus::valid)
+            first.push_back(h.first_frame_index);
+    }
+    ASSERT_GE(first.size(), 31u);
+    std::uint32_t per_sector = first[1] - first[0];
+    for (std::size_t i = 1; i + 1 < first.size(); ++i) EXPECT_EQ(first[i + 1] - first[i], per_sector);
+    EXPECT_EQ(per_sector, 150u);  // the figure docs/log-format.md states
+    for (const auto& chip : {kinelog::sim::w25q128jv(), kinelog::sim::w25q01jv()}) {
+        const double sectors = chip.size_bytes / double(lf::kSectorSize) - 1.0;  // one erased ahead
+        const double hours = sectors * per_sector / 100.0 / 3600.0;
+        std::printf("[ measured ] %u frames per 4 KiB sector; %s: %.0f usable sectors = %.2f h at 100 Hz\n",
+                    per_sector, chip.name.c_str(), sectors, hours);
+    }
+}
+
+}  // namespace
