@@ -1,23 +1,26 @@
 # libFuzzer targets (configure with the `fuzz` preset: clang, -DKINELOG_FUZZ=ON). Each
-# fuzz/fuzz_<name>.cpp becomes build-fuzz/bin/fuzz_<name>, linked with the host
-# library. The code under test is compiled with coverage instrumentation and ASan/UBSan
-# so that the fuzzer is guided through it and any memory error stops the run.
+# fuzz/fuzz_<name>.cpp becomes build-fuzz/bin/fuzz_<name>. The code under test is
+# compiled into the target itself, with coverage instrumentation and ASan/UBSan, so the
+# fuzzer is guided through it and any memory error stops the run; only the sources the
+# decoder needs are taken, so the rest of the host library need not build with clang.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "KINELOG_FUZZ needs clang (use the fuzz preset)")
 endif()
 
-set(KINELOG_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined
-                       -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-foreach(lib kinelog_common kinelog_host)
-    target_compile_options(${lib} PRIVATE ${KINELOG_FUZZ_FLAGS})
-endforeach()
+file(GLOB KINELOG_FUZZ_COMMON_SOURCES CONFIGURE_DEPENDS ${KINELOG_ROOT}/common/src/*.cpp)
+set(KINELOG_FUZZ_HOST_SOURCES
+    ${KINELOG_ROOT}/host/src/lib/log_decoder.cpp
+    ${KINELOG_ROOT}/host/src/lib/log_export.cpp
+    ${KINELOG_ROOT}/host/src/lib/capture_csv.cpp
+    ${KINELOG_ROOT}/host/src/lib/numeric_csv.cpp
+    ${KINELOG_ROOT}/host/src/lib/input_error.cpp)
 
 file(GLOB KINELOG_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 foreach(src ${KINELOG_FUZZ_SOURCES})
     get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE kinelog_host kinelog_warnings)
+    add_executable(${name} ${src} ${KINELOG_FUZZ_HOST_SOURCES} ${KINELOG_FUZZ_COMMON_SOURCES})
+    target_include_directories(${name} PRIVATE ${KINELOG_ROOT}/common/include ${KINELOG_ROOT}/host/include)
     target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined
-                                           -fno-sanitize-recover=undefined)
+                                           -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
