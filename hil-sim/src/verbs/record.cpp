@@ -1,0 +1,229 @@
+// kinelog-sim record: the firmware application records a capture into a simulated
+// flash chip, in virtual time, with button presses and power cuts.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kinelog/fw/flash_log.hpp"
+#include "kinelog/host/capture_csv.hpp"
+#include "kinelog/host/input_error.hpp"
+#include "kinelog/sampling.hpp"
+#include "kinelog/sim/adc_dump.hpp"
+#include "kinelog/sim/simulation.hpp"
+#include "verb.hpp"
+
+namespace {
+
+using namespace kinelog;
+
+std::uint64_t seconds_to_us(double s) { return static_cast<std::uint64_t>(std::llround(s * 1e6)); }
+
+int run_record(int argc, char** argv) {
+    CLI::App app{
+        "Replays a capture CSV through the simulated KL-1 (ADC model, strict NOR flash) "
+        "into a flash image, running the firmware application in virtual time. The image "
+        "is what `kinelog sessions` and `kinelog export` read.",
+        argv[0]};
+    std::string capture_path;
+    std::string image_path;
+    std::string chip_name = "w25q128jv";
+    std::string timing_name = "typical";
+    std::string ring_name = "overwrite";
+    std::string dump_path;
+    std::string subject;
+    std::string leg = "right";
+    std::vector<double> presses;
+    std::vector<double> cut_times;
+    std::uint32_t random_cut_count = 0;
+    std::uint64_t seed = 1;
+    double duration_s = -1.0;
+    double cut_off_ms = 100.0;
+    bool loop = false;
+    bool keep_image = false;
+    bool quiet = false;
+    app.add_option("--capture", capture_path, "capture CSV to replay (volts at the ADC pins)")
+        ->required();
+    app.add_option("--flash", image_path, "flash image to write (raw chip contents, plus IMAGE.wear)")
+        ->required();
+    app.add_option("--chip", chip_name,
+                   "log flash: w25q128jv (16 MiB), w25q01jv (128 MiB), or small:KIB (a W25Q of "
+                   "KIB KiB, power of two 64..16384, to fill the ring quickly)")
+        ->capture_default_str();
+    app.add_option("--timing", timing_name,
+                   "flash busy times: typical, maximum (datasheet worst case) or random between")
+        ->capture_default_str();
+    app.add_option("--ring", ring_name, "when the log is full: overwrite (the oldest data) or stop")
+        ->capture_default_str();
+    app.add_option("--press", presses,
+                   "button press at this virtual time in seconds (repeatable; each press starts or "
+                   "stops a recording). Default: a press at 0.5 s and one at the end of the capture")
+        ->take_all();
+    app.add_option("--duration", duration_s,
+                   "virtual seconds to simulate (default: the capture's length plus 1 s)");
+    app.add_flag("--loop", loop, "replay the capture over and over (for runs longer than it)");
+    app.add_option("--cut-at", cut_times, "power cut at this virtual time in seconds (repeatable)")
+        ->take_all();
+    app.add_option("--random-cuts", random_cut_count,
+                   "power cuts at N instants chosen from --seed among page programs, sector "
+                   "erases, session starts, stops and arbitrary times");
+    app.add_option("--seed", seed, "seed of the random cuts and of the chip's cut damage")
+        ->capture_default_str();
+    app.add_option("--cut-off-ms", cut_off_ms, "supply off time of a --cut-at cut, ms")
+        ->capture_default_str();
+    app.add_flag("--continue", keep_image,
+                 "start from the existing IMAGE (a logger that already holds data) instead of an "
+                 "erased chip");
+    app.add_option("--dump-adc", dump_path,
+                   "write every ADC conversion the model made while sampling to this CSV "
+                   "(run,block,queued,first_trigger_us and the 16 x 11 codes of each block)");
+    app.add_option("--subject", subject, "subject label stored with each session (up to 15 chars)");
+    app.add_option("--leg", leg, "instrumented leg: right or left")->capture_default_str();
+    app.add_flag("--quiet", quiet, "print nothing but errors");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return 2;
+    }
+
+    try {
+        sim::SimulationConfig config;
+        const auto chip = sim::nor_chip_by_name(chip_name);
+        if (!chip) {
+            throw host::InputError("--chip: unknown chip '" + chip_name +
+                                   "' (w25q128jv, w25q01jv, small:KIB)");
+        }
+        config.chip = *chip;
+        if (timing_name == "typical") {
+            config.timing = sim::NorTiming::typical;
+        } else if (timing_name == "maximum") {
+            config.timing = sim::NorTiming::maximum;
+        } else if (timing_name == "random") {
+            config.timing = sim::NorTiming::random;
+        } else {
+            throw host::InputError("--timing: expected typical, maximum or random, not '" + timing_name + "'");
+        }
+        if (ring_name == "overwrite") {
+            config.session.ring = fw::RingPolicy::overwrite_oldest;
+        } else if (ring_name == "stop") {
+            config.session.ring = fw::RingPolicy::stop_when_full;
+        } else {
+            throw host::InputError("--ring: expected overwrite or stop, not '" + ring_name + "'");
+        }
+        if (leg == "right") {
+            config.session.leg = fw::Leg::right;
+        } else if (leg == "left") {
+            config.session.leg = fw::Leg::left;
+        } else {
+            throw host::InputError("--leg: expected right or left, not '" + leg + "'");
+        }
+        if (subject.size() >= fw::kSubjectLabelLength) {
+            throw host::InputError("--subject: at most " + std::to_string(fw::kSubjectLabelLength - 1) +
+                                   " characters");
+        }
+        std::copy(subject.begin(), subject.end(), config.session.subject.begin());
+
+        const host::Capture capture = host::read_capture_csv(capture_path);
+        if (capture.size() < 2) {
+            throw host::InputError(capture_path, 0, 0, "the capture needs at least two samples");
+        }
+        const double capture_s = double(capture.size()) / capture.sample_rate_hz();
+        if (duration_s < 0.0) {
+            duration_s = capture_s + 1.0;
+        }
+        if (!(duration_s > 0.0) || duration_s > 30.0 * 86400.0) {
+            throw host::InputError("--duration: expected 0 < seconds <= 30 days");
+        }
+        config.duration_us = seconds_to_us(duration_s);
+        config.loop_capture = loop;
+        config.seed = seed;
+        if (presses.empty()) {
+            presses = {0.5, std::min(capture_s, duration_s) - 0.5};
+            if (loop) {
+                presses.back() = duration_s - 0.5;
+            }
+        }
+        for (double t : presses) {
+            if (!(t >= 0.0) || t > duration_s) {
+                throw host::InputError("--press: " + std::to_string(t) + " s is outside the run");
+            }
+            config.button_presses_us.push_back(seconds_to_us(t));
+        }
+        for (double t : cut_times) {
+            if (!(t >= 0.0) || t > duration_s) {
+                throw host::InputError("--cut-at: " + std::to_string(t) + " s is outside the run");
+            }
+            sim::PowerCut cut;
+            cut.at_us = seconds_to_us(t);
+            cut.off_ms = static_cast<std::uint32_t>(std::max(0.0, cut_off_ms));
+            config.cuts.push_back(cut);
+        }
+        for (const sim::PowerCut& cut : sim::random_cuts(random_cut_count, config.duration_us, seed)) {
+            config.cuts.push_back(cut);
+        }
+
+        sim::Simulation simulation(capture, config,
+                                   [](fw::Board& board) { return std::make_unique<fw::FlashLog>(board); });
+        if (keep_image) {
+            simulation.load_image(image_path);
+        }
+        std::unique_ptr<sim::AdcDumpWriter> dump;
+        if (!dump_path.empty()) {
+            dump = std::make_unique<sim::AdcDumpWriter>(dump_path);
+            simulation.set_block_observer([&dump](const fw::AdcBlock& b, std::uint32_t run, bool queued) {
+                dump->write(run, b, queued);
+            });
+        }
+        const auto wall_start = std::chrono::steady_clock::now();
+        simulation.run();
+        const double wall_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+        if (dump) {
+            dump->close();
+        }
+        simulation.save_image(image_path);
+
+        if (!quiet) {
+            const auto& st = simulation.stats();
+            const auto& chip_counters = simulation.chip().counters();
+            std::uint32_t hit = 0;
+            for (const auto& c : simulation.cuts()) {
+                hit += c.hit ? 1u : 0u;
+            }
+            std::printf("chip %s (%u KiB), ring %s, %.1f s virtual in %.2f s (%.0fx real time)\n",
+                        config.chip.name.c_str(), config.chip.size_bytes / 1024u, ring_name.c_str(),
+                        duration_s, wall_s, wall_s > 0.0 ? duration_s / wall_s : 0.0);
+            std::printf("boots %u, sessions started %u, ended %u, frames logged %llu, faults %u\n", st.boots,
+                        st.sessions_started, st.sessions_ended,
+                        static_cast<unsigned long long>(st.frames_logged), st.faults);
+            std::printf("power cuts %u of %zu (%llu in a program, %llu in an erase)\n", hit,
+                        simulation.cuts().size(), static_cast<unsigned long long>(chip_counters.cut_programs),
+                        static_cast<unsigned long long>(chip_counters.cut_erases));
+            std::printf("flash: %llu page programs, %llu sector erases, max erase count %u, driver violations %llu\n",
+                        static_cast<unsigned long long>(chip_counters.programs),
+                        static_cast<unsigned long long>(chip_counters.erases), simulation.chip().max_erase_count(),
+                        static_cast<unsigned long long>(chip_counters.violations));
+        }
+        return simulation.stats().faults == 0 ? 0 : 1;
+    } catch (const host::InputError& e) {
+        std::fprintf(stderr, "kinelog-sim record: %s\n", e.what());
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "kinelog-sim record: %s\n", e.what());
+        return 1;
+    }
+}
+
+}  // namespace
+
+KINELOG_VERB("record", "record a capture into a simulated flash image (virtual time, power cuts)",
+             run_record);

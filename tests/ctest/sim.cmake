@@ -1,0 +1,28 @@
+# kinelog-sim record: command-line checks and the speed acceptance (24 h of recording
+# simulated in under 60 s; the TIMEOUT is the criterion, the verb prints the figure).
+set(KINELOG_SIM_TEST_DIR ${CMAKE_BINARY_DIR}/sim-tests)
+file(MAKE_DIRECTORY ${KINELOG_SIM_TEST_DIR})
+
+add_test(NAME sim.synth_capture
+         COMMAND kinelog-sim synth --seconds 600 --seed 4 --out ${KINELOG_SIM_TEST_DIR}/synth600.csv)
+set_tests_properties(sim.synth_capture PROPERTIES FIXTURES_SETUP sim_capture LABELS "sim")
+
+add_test(NAME sim.record_24h_under_60s
+         COMMAND kinelog-sim record --capture ${KINELOG_SIM_TEST_DIR}/synth600.csv
+                 --flash ${KINELOG_SIM_TEST_DIR}/day.img --loop --duration 86400)
+set_tests_properties(sim.record_24h_under_60s PROPERTIES
+    FIXTURES_REQUIRED sim_capture TIMEOUT 60 LABELS "sim;benchmark"
+    PASS_REGULAR_EXPRESSION "86400\\.0 s virtual in [0-9.]+ s.*frames logged 86[0-9][0-9][0-9][0-9][0-9], faults 0")
+
+add_test(NAME sim.record_rejects_unknown_chip
+         COMMAND kinelog-sim record --capture ${KINELOG_SIM_TEST_DIR}/synth600.csv
+                 --flash ${KINELOG_SIM_TEST_DIR}/x.img --chip at25sf)
+set_tests_properties(sim.record_rejects_unknown_chip PROPERTIES
+    FIXTURES_REQUIRED sim_capture LABELS "sim" WILL_FAIL FALSE
+    PASS_REGULAR_EXPRESSION "--chip: unknown chip 'at25sf'")
+
+add_test(NAME sim.record_names_a_missing_capture
+         COMMAND kinelog-sim record --capture ${KINELOG_SIM_TEST_DIR}/no-such.csv
+                 --flash ${KINELOG_SIM_TEST_DIR}/x.img)
+set_tests_properties(sim.record_names_a_missing_capture PROPERTIES
+    LABELS "sim" PASS_REGULAR_EXPRESSION "no-such\\.csv")

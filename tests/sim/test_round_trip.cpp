@@ -1,0 +1,145 @@
+// Round trip (issue 4 acceptance), through the programs: a 10-minute capture recorded by
+// `kinelog-sim record` and exported by `kinelog export --counts` equals, bit for bit, the
+// sums of the conversions the ADC model made (its --dump-adc); `--volts` is within half
+// a 12-bit LSB of the capture at the sampling instants (the mean over a frame's 16 hold
+// instants, which is what a boxcar frame measures; docs/simulator.md).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "kinelog/fw/sampler.hpp"
+#include "kinelog/host/capture_csv.hpp"
+#include "kinelog/sampling.hpp"
+#include "kinelog/sim/adc_dump.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace kinelog;
+
+int run(const std::string& command) {
+    const int status = std::system(command.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::vector<std::vector<long long>> read_int_csv(const std::string& path, std::string& header) {
+    std::ifstream in(path);
+    std::vector<std::vector<long long>> rows;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') {
+            continue;
+        }
+        if (header.empty()) {
+            header = line;
+            continue;
+        }
+        std::vector<long long> row;
+        std::stringstream ss(line);
+        std::string field;
+        while (std::getline(ss, field, ',')) {
+            row.push_back(std::stoll(field));
+        }
+        rows.push_back(row);
+    }
+    return rows;
+}
+
+double interpolate(const std::vector<double>& v, double dt, double t) {
+    const double x = t / dt;
+    if (x <= 0.0) return v.front();
+    if (x >= double(v.size() - 1)) return v.back();
+    const auto i = static_cast<std::size_t>(x);
+    const double f = x - double(i);
+    return v[i] + (v[i + 1] - v[i]) * f;
+}
+
+TEST(RoundTrip, TenMinuteWalkCountsBitExactVoltsWithinHalfAnLsb) {
+    const fs::path dir = fs::temp_directory_path() / ("kinelog_round_trip_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string bin = KINELOG_BIN_DIR;
+    const std::string capture = (dir / "walk.csv").string();
+    const std::string image = (dir / "walk.img").string();
+    const std::string dump = (dir / "adc.csv").string();
+    const std::string counts = (dir / "counts.csv").string();
+    const std::string volts = (dir / "volts.csv").string();
+
+    ASSERT_EQ(run(bin + "/kinelog-sim synth --seconds 600 --seed 11 --out " + capture), 0);
+    ASSERT_EQ(run(bin + "/kinelog-sim record --quiet --capture " + capture + " --flash " + image +
+                  " --dump-adc " + dump),
+              0);
+    ASSERT_EQ(run(bin + "/kinelog export " + image + " --counts -o " + counts), 0);
+    ASSERT_EQ(run(bin + "/kinelog export " + image + " --volts -o " + volts), 0);
+
+    // What the ADC model produced, decimated here: frame = block - settling blocks.
+    const std::vector<sim::AdcDumpRow> blocks = sim::read_adc_dump(dump);
+    std::map<std::uint32_t, const sim::AdcDumpRow*> by_frame;
+    for (const auto& b : blocks) {
+        ASSERT_TRUE(b.queued);
+        ASSERT_EQ(b.run, 1u);
+        if (b.block >= fw::Sampler::kSettlingBlocks) {
+            by_frame[b.block - fw::Sampler::kSettlingBlocks] = &b;
+        }
+    }
+
+    std::string header;
+    const auto rows = read_int_csv(counts, header);
+    EXPECT_EQ(header, "frame,shank.t1,shank.r1,shank.t2,shank.r2,shank.gyro,thigh.t1,thigh.r1,thigh.t2,thigh.r2,thigh.gyro,battery");
+    // 0.5 s + 30 ms debounce to 599.5 s + 30 ms, less 50 ms of settling.
+    EXPECT_NEAR(double(rows.size()), 59'895.0, 2.0);
+    ASSERT_EQ(rows.size(), by_frame.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        ASSERT_EQ(rows[i].size(), 12u);
+        ASSERT_EQ(rows[i][0], static_cast<long long>(i));
+        const sim::AdcDumpRow& b = *by_frame.at(static_cast<std::uint32_t>(i));
+        for (std::size_t c = 0; c < sampling::kChannelCount; ++c) {
+            long long sum = 0;
+            for (std::size_t s = 0; s < sampling::kOversampling; ++s) {
+                sum += b.codes[s * sampling::kChannelCount + c];
+            }
+            ASSERT_EQ(rows[i][c + 1], sum) << "frame " << i << " channel " << c;
+        }
+    }
+
+    // Volts against the capture at the frame's 16 hold instants of each channel.
+    const host::Capture in = host::read_capture_csv(capture);
+    const host::Capture out = host::read_capture_csv(volts);
+    ASSERT_EQ(out.size(), rows.size());
+    const double dt = 1.0 / in.sample_rate_hz();
+    double worst_lsb = 0.0;
+    double sum_sq = 0.0;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const sim::AdcDumpRow& b = *by_frame.at(static_cast<std::uint32_t>(i));
+        for (std::size_t c = 0; c < host::kCaptureChannels; ++c) {
+            double mean = 0.0;
+            for (std::uint32_t s = 0; s < sampling::kOversampling; ++s) {
+                const double t = double(b.first_trigger_us + std::uint64_t{s} * sampling::kScanPeriodUs) * 1e-6 +
+                                 sampling::adc_hold_offset_s(static_cast<std::uint32_t>(c));
+                mean += interpolate(in.volts[c], dt, t);
+            }
+            mean /= double(sampling::kOversampling);
+            const double err_lsb = std::abs(out.volts[c][i] - mean) / sampling::kAdcLsbVolts;
+            worst_lsb = std::max(worst_lsb, err_lsb);
+            sum_sq += err_lsb * err_lsb;
+            ++n;
+        }
+    }
+    std::printf("[round-trip] %zu frames x 11 channels bit-exact; volts: worst %.4f LSB, rms %.4f LSB "
+                "(12-bit LSB %.1f uV)\n",
+                rows.size(), worst_lsb, std::sqrt(sum_sq / double(n)), sampling::kAdcLsbVolts * 1e6);
+    // Half an LSB, plus the CSV's printed precision.
+    EXPECT_LE(worst_lsb, 0.5 + 1e-3);
+    fs::remove_all(dir);
+}
+
+}  // namespace
