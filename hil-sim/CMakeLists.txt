@@ -19,3 +19,5 @@ endif()
 file(GLOB KINELOG_SIM_VERB_SOURCES CONFIGURE_DEPENDS src/verbs/*.cpp)
 add_executable(kinelog-sim src/main.cpp ${KINELOG_SIM_VERB_SOURCES})
 target_link_libraries(kinelog-sim PRIVATE kinelog_sim kinelog_cli CLI11::CLI11 kinelog_warnings)
+# The walking generator's default normative curves (../shared/data beside the clone).
+target_compile_definitions(kinelog-sim PRIVATE KINELOG_SHARED_DATA="${KINELOG_SHARED_DATA}")

@@ -1,0 +1,142 @@
+// The two-segment sagittal walking model that drives the simulated sensors.
+//
+// Winter's normative hip and knee angles (one gait cycle, 2 % steps) are fitted by a
+// truncated Fourier series, so the model is periodic and smooth and its first and second
+// derivatives are exact (no numerical differentiation anywhere in the truth). The curves
+// are scaled to a treadmill speed (cadence and amplitude, see docs/simulation.md), the
+// hip follows a small periodic path (treadmill: nearly fixed in x, vertical excursion
+// twice per stride), and the rigid-body relations of docs in sagittal-model.md give the
+// specific force anywhere on either segment. Signs and frames are those of that document.
+#pragma once
+
+#include <array>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace kinelog::sim {
+
+inline constexpr double kStandardGravity = 9.81;  // m/s^2, the model's default g
+inline constexpr double kPi = 3.14159265358979323846;
+
+/// Winter's normative gait curves: one cycle from heel strike, uniformly sampled.
+struct WinterCurves {
+    std::vector<double> hip_deg;   // hip flexion (thigh inclination, pelvis upright)
+    std::vector<double> knee_deg;  // knee flexion
+    double cycle_s = 0.0;          // stride (gait cycle) duration of the data
+    double speed_m_s = 0.0;        // walking speed of the data
+};
+
+/// Reads winter-normal-cadence.csv (the mechmotum/gait-closed-loop-id layout: a title,
+/// "Gait cycle duration:" and "Walking speed:" lines, a header with "hip angle" and
+/// "knee angle" columns, a units line, then rows 0-100 % of the cycle). The 100 % row
+/// starts the next cycle and is dropped. Throws host::InputError with line and column.
+WinterCurves load_winter_csv(const std::string& path);
+
+/// Value and first two derivatives of a scalar function of time.
+struct Jet {
+    double value = 0.0;
+    double d1 = 0.0;
+    double d2 = 0.0;
+};
+
+/// a0 + sum_k a_k cos(2 pi k p) + b_k sin(2 pi k p) over the phase p (period 1).
+class FourierSeries {
+public:
+    /// Least-squares fit of `harmonics` harmonics to `samples` taken at p = i / n.
+    static FourierSeries fit(std::span<const double> samples, int harmonics);
+    /// Value and derivatives with respect to the phase p.
+    Jet at_phase(double p) const;
+    double mean() const { return a0_; }
+    int harmonics() const { return static_cast<int>(a_.size()); }
+
+private:
+    double a0_ = 0.0;
+    std::vector<double> a_, b_;
+};
+
+/// The scaling of Winter's normal-cadence curves to a treadmill speed v:
+///   stride time   T(v) = reference_stride_s * (v / reference_speed)^-cadence_exponent
+///   amplitude     k(v) = reference_amplitude * (v / reference_speed)^amplitude_exponent
+/// (angle deviations from their cycle mean and the hip excursions multiplied by k).
+/// The constants are fitted so the walks span the paper's Table 1 ranges from the
+/// slowest to the fastest speed; docs/simulation.md derives them.
+struct SpeedScaling {
+    double reference_speed_kmh = 4.6;
+    double reference_stride_s = 1.325;
+    double reference_amplitude = 0.99;
+    double cadence_exponent = 0.283;
+    double amplitude_exponent = 0.255;
+};
+
+/// The paper's five treadmill speeds, km/h.
+inline constexpr std::array<double, 5> kPaperSpeedsKmh{1.4, 2.1, 2.7, 3.6, 4.6};
+
+/// Geometry of the subject (true lengths, metres).
+struct BodyGeometry {
+    double thigh_length_m = 0.42;    // hip to knee centre
+    double shank_length_m = 0.43;    // knee to ankle centre
+    double hip_vertical_m = 0.030;   // half the vertical hip excursion at the reference speed
+    double hip_forward_m = 0.035;    // half the fore-aft hip excursion about the mean speed
+};
+
+struct WalkTiming {
+    double speed_kmh = 4.6;
+    double stand_s = 3.0;   // standing still at the start (the static period)
+    double ramp_s = 2.0;    // smooth transition from standing into steady walking
+};
+
+/// One segment's angle and its derivatives.
+struct SegmentMotion {
+    double phi = 0.0;    // rad from vertical, distal end anterior positive
+    double omega = 0.0;  // rad/s
+    double alpha = 0.0;  // rad/s^2
+};
+
+struct Vec2 {
+    double x = 0.0;
+    double y = 0.0;
+};
+
+/// The whole body state at one instant.
+struct BodyState {
+    SegmentMotion shank;
+    SegmentMotion thigh;
+    Vec2 hip_acc;   // m/s^2, global
+    Vec2 knee_acc;  // m/s^2, global
+    double gait_phase = 0.0;  // 0 at heel strike of the instrumented leg
+    bool walking = false;     // past the standing period
+};
+
+/// Specific force (a - g_vec) along u_t and u_r at distance r from the segment's
+/// proximal joint, whose centre accelerates with a0: the exact rigid-body relations.
+struct AxisForce {
+    double t = 0.0;
+    double r = 0.0;
+};
+AxisForce specific_force(const SegmentMotion& m, Vec2 a0, double r_m, double g);
+
+/// Acceleration of the knee in the shank frame (tangential, radial).
+AxisForce knee_acc_shank_frame(const BodyState& s);
+
+class WalkingModel {
+public:
+    WalkingModel(const WinterCurves& curves, const WalkTiming& timing,
+                 const BodyGeometry& body = {}, const SpeedScaling& scaling = {},
+                 int harmonics = 12);
+
+    BodyState at(double t) const;
+    double stride_s() const { return stride_s_; }
+    double amplitude_factor() const { return amplitude_; }
+    const WalkTiming& timing() const { return timing_; }
+
+private:
+    FourierSeries hip_;
+    FourierSeries knee_;
+    WalkTiming timing_;
+    BodyGeometry body_;
+    double stride_s_ = 1.0;
+    double amplitude_ = 1.0;
+};
+
+}  // namespace kinelog::sim

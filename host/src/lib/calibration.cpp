@@ -1,0 +1,429 @@
+#include "kinelog/host/calibration.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "kinelog/host/input_error.hpp"
+
+namespace kinelog::host {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = 180.0 / kPi;
+constexpr double kMidSupplyV = 1.65;
+
+std::string channel_name(std::size_t c) { return std::string(kCaptureHeader[c + 1]); }
+
+bool is_radial(std::size_t c) { return c % kChannelsPerSegment == 1 || c % kChannelsPerSegment == 3; }
+bool is_shank(std::size_t c) { return c < kChannelsPerSegment; }
+
+// 1-based line and column of byte `offset` in `text`.
+void line_col(const std::string& text, std::size_t offset, std::size_t& line, std::size_t& col) {
+    line = 1;
+    col = 1;
+    for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            col = 1;
+        } else {
+            ++col;
+        }
+    }
+}
+
+double number_member(const nlohmann::json& obj, const std::string& key, const std::string& where,
+                     const std::string& file) {
+    const auto it = obj.find(key);
+    if (it == obj.end()) throw InputError(file, 0, 0, where + ": missing member '" + key + "'");
+    if (!it->is_number())
+        throw InputError(file, 0, 0, where + ": member '" + key + "' must be a number");
+    const double v = it->get<double>();
+    if (!std::isfinite(v))
+        throw InputError(file, 0, 0, where + ": member '" + key + "' is not finite");
+    return v;
+}
+
+double parse_number(const std::string& text, const std::string& file, std::string_view key) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+        v = std::stod(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used == 0 || used != text.size() || !std::isfinite(v))
+        throw InputError(file, 0, 0,
+                         "metadata '" + std::string(key) + "': '" + text + "' is not a number");
+    return v;
+}
+
+// Trapezoidal integral of channel c over [t0, t1] (clipped to the capture), and the
+// length of the clipped window.
+void integrate(const Capture& cap, std::size_t c, double t0, double t1, double& integral,
+               double& length) {
+    integral = 0.0;
+    length = 0.0;
+    const auto& t = cap.time_s;
+    const auto& v = cap.volts[c];
+    for (std::size_t i = 1; i < t.size(); ++i) {
+        if (t[i - 1] < t0 || t[i] > t1) continue;
+        const double dt = t[i] - t[i - 1];
+        integral += 0.5 * (v[i - 1] + v[i]) * dt;
+        length += dt;
+    }
+}
+
+double mean_of(const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) s += x;
+    return s / static_cast<double>(v.size());
+}
+
+}  // namespace
+
+std::string_view name_of(CalibrationPose p) {
+    switch (p) {
+        case CalibrationPose::radial_up: return "radial-up";
+        case CalibrationPose::radial_down: return "radial-down";
+        case CalibrationPose::tangential_up: return "tangential-up";
+        case CalibrationPose::tangential_down: return "tangential-down";
+        case CalibrationPose::flat: return "flat";
+        case CalibrationPose::rotation: return "rotation";
+    }
+    return "?";
+}
+
+bool parse_pose(std::string_view text, CalibrationPose& out) {
+    for (auto p : {CalibrationPose::radial_up, CalibrationPose::radial_down,
+                   CalibrationPose::tangential_up, CalibrationPose::tangential_down,
+                   CalibrationPose::flat, CalibrationPose::rotation}) {
+        if (name_of(p) == text) {
+            out = p;
+            return true;
+        }
+    }
+    return false;
+}
+
+// ---- The file -----------------------------------------------------------------------
+
+std::string calibration_to_json(const Calibration& cal) {
+    nlohmann::ordered_json j;
+    j["format"] = kCalibrationFormatName;
+    j["version"] = kCalibrationFormatVersion;
+    if (!cal.created_by.empty()) j["created_by"] = cal.created_by;
+    j["gravity_m_s2"] = cal.gravity_m_s2;
+    nlohmann::ordered_json channels = nlohmann::ordered_json::object();
+    for (std::size_t c = 0; c < kCaptureChannels; ++c) {
+        const auto& ch = cal.channels[c];
+        nlohmann::ordered_json o;
+        if (kind_of_channel(c) == SensorKind::accelerometer) {
+            o["kind"] = "accelerometer";
+            o["offset_v"] = ch.offset_v;
+            o["scale_m_s2_per_v"] = ch.scale;
+            o["residual_v"] = ch.residual;
+        } else {
+            o["kind"] = "gyroscope";
+            o["offset_v"] = ch.offset_v;
+            o["scale_rad_s_per_v"] = ch.scale;
+            o["residual_deg"] = ch.residual;
+        }
+        o["equations"] = ch.equations;
+        channels[channel_name(c)] = o;
+    }
+    j["channels"] = channels;
+    j["sources"] = cal.sources;
+    return j.dump(2) + "\n";
+}
+
+void save_calibration(const std::string& path, const Calibration& cal) {
+    std::ofstream out(path, std::ios::binary);
+    if (!out) throw InputError(path, 0, 0, "cannot write the calibration file");
+    out << calibration_to_json(cal);
+    out.close();
+    if (!out) throw InputError(path, 0, 0, "cannot write the calibration file");
+}
+
+Calibration parse_calibration(const std::string& text, const std::string& name) {
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::parse_error& e) {
+        std::size_t line = 0;
+        std::size_t col = 0;
+        line_col(text, e.byte == 0 ? 0 : e.byte - 1, line, col);
+        throw InputError(name, line, col, std::string("invalid JSON: ") + e.what());
+    }
+    if (!j.is_object()) throw InputError(name, 0, 0, "a calibration file is a JSON object");
+    const auto fmt = j.find("format");
+    if (fmt == j.end() || !fmt->is_string() || fmt->get<std::string>() != kCalibrationFormatName)
+        throw InputError(name, 0, 0,
+                         "member 'format' must be \"" + std::string(kCalibrationFormatName) + "\"");
+    const auto ver = j.find("version");
+    if (ver == j.end() || !ver->is_number_integer())
+        throw InputError(name, 0, 0, "member 'version' must be an integer");
+    if (ver->get<long long>() != kCalibrationFormatVersion)
+        throw InputError(name, 0, 0,
+                         "unsupported calibration version " + std::to_string(ver->get<long long>()) +
+                             " (this program reads version " +
+                             std::to_string(kCalibrationFormatVersion) + ")");
+    Calibration cal;
+    cal.gravity_m_s2 = number_member(j, "gravity_m_s2", "calibration", name);
+    if (!(cal.gravity_m_s2 > 9.7 && cal.gravity_m_s2 < 9.9))
+        throw InputError(name, 0, 0, "gravity_m_s2 must lie between 9.7 and 9.9");
+    if (const auto cb = j.find("created_by"); cb != j.end() && cb->is_string())
+        cal.created_by = cb->get<std::string>();
+    const auto chans = j.find("channels");
+    if (chans == j.end() || !chans->is_object())
+        throw InputError(name, 0, 0, "member 'channels' must be an object");
+    for (std::size_t c = 0; c < kCaptureChannels; ++c) {
+        const std::string cname = channel_name(c);
+        const auto it = chans->find(cname);
+        if (it == chans->end() || !it->is_object())
+            throw InputError(name, 0, 0, "channels: missing channel '" + cname + "'");
+        const bool accel = kind_of_channel(c) == SensorKind::accelerometer;
+        const std::string kind = accel ? "accelerometer" : "gyroscope";
+        const auto k = it->find("kind");
+        if (k == it->end() || !k->is_string() || k->get<std::string>() != kind)
+            throw InputError(name, 0, 0, "channels." + cname + ": 'kind' must be \"" + kind + "\"");
+        auto& ch = cal.channels[c];
+        const std::string where = "channels." + cname;
+        ch.offset_v = number_member(*it, "offset_v", where, name);
+        ch.scale = number_member(*it, accel ? "scale_m_s2_per_v" : "scale_rad_s_per_v", where, name);
+        ch.residual = number_member(*it, accel ? "residual_v" : "residual_deg", where, name);
+        if (const auto e = it->find("equations"); e != it->end() && e->is_number_unsigned())
+            ch.equations = e->get<std::size_t>();
+        if (ch.offset_v < 0.0 || ch.offset_v > 3.3)
+            throw InputError(name, 0, 0, where + ": offset_v outside the ADC range 0-3.3 V");
+        if (!(std::abs(ch.scale) > 0.0))
+            throw InputError(name, 0, 0, where + ": scale must be non-zero");
+    }
+    for (const auto& [key, value] : chans->items()) {
+        bool known = false;
+        for (std::size_t c = 0; c < kCaptureChannels; ++c) known = known || key == channel_name(c);
+        if (!known) throw InputError(name, 0, 0, "channels: unknown channel '" + key + "'");
+        (void)value;
+    }
+    if (const auto s = j.find("sources"); s != j.end() && s->is_array()) {
+        for (const auto& e : *s)
+            if (e.is_string()) cal.sources.push_back(e.get<std::string>());
+    }
+    return cal;
+}
+
+Calibration load_calibration(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path, 0, 0, "cannot open the calibration file");
+    std::ostringstream text;
+    text << in.rdbuf();
+    return parse_calibration(text.str(), path);
+}
+
+// ---- The fit ------------------------------------------------------------------------
+
+CalibrationInput read_calibration_input(const std::string& path) {
+    CalibrationInput in;
+    in.name = path;
+    in.capture = read_capture_csv(path);
+    const auto& md = in.capture.metadata;
+    const std::string* pose = md.find(calibration_keys::pose);
+    if (pose == nullptr)
+        throw InputError(path, 0, 0,
+                         "not a calibration capture: no '" + std::string(calibration_keys::pose) +
+                             "' metadata line");
+    if (!parse_pose(*pose, in.pose))
+        throw InputError(path, 0, 0,
+                         "metadata 'calibration.pose': unknown pose '" + *pose +
+                             "' (radial-up, radial-down, tangential-up, tangential-down, flat, "
+                             "rotation)");
+    const std::string* strip = md.find(calibration_keys::strip);
+    if (strip == nullptr)
+        throw InputError(path, 0, 0, "missing metadata 'calibration.strip' (shank, thigh or both)");
+    if (*strip == "shank" || *strip == "both") in.shank = true;
+    if (*strip == "thigh" || *strip == "both") in.thigh = true;
+    if (!in.shank && !in.thigh)
+        throw InputError(path, 0, 0,
+                         "metadata 'calibration.strip': '" + *strip + "' (shank, thigh or both)");
+    if (in.pose == CalibrationPose::rotation) {
+        for (auto key : {calibration_keys::rotation_deg, calibration_keys::rotation_start,
+                         calibration_keys::rotation_end}) {
+            if (md.find(key) == nullptr)
+                throw InputError(path, 0, 0,
+                                 "rotation capture without metadata '" + std::string(key) + "'");
+        }
+        in.rotation_rad =
+            parse_number(*md.find(calibration_keys::rotation_deg), path, calibration_keys::rotation_deg) /
+            kDeg;
+        in.rotation_start_s = parse_number(*md.find(calibration_keys::rotation_start), path,
+                                           calibration_keys::rotation_start);
+        in.rotation_end_s = parse_number(*md.find(calibration_keys::rotation_end), path,
+                                         calibration_keys::rotation_end);
+        if (!(in.rotation_end_s > in.rotation_start_s))
+            throw InputError(path, 0, 0, "rotation ends before it starts");
+        if (!(std::abs(in.rotation_rad) > 0.0))
+            throw InputError(path, 0, 0, "rotation of 0 degrees says nothing about the gyro scale");
+    }
+    if (in.capture.size() < 10)
+        throw InputError(path, 0, 0, "calibration capture has fewer than 10 samples");
+    return in;
+}
+
+CalibrationResult fit_calibration(const std::vector<CalibrationInput>& inputs,
+                                  const CalibrationLimits& lim) {
+    CalibrationResult result;
+    Calibration& cal = result.calibration;
+    cal.gravity_m_s2 = lim.gravity_m_s2;
+    for (const auto& in : inputs) cal.sources.push_back(in.name);
+    const double g = lim.gravity_m_s2;
+
+    for (std::size_t c = 0; c < kCaptureChannels; ++c) {
+        const std::string cname = channel_name(c);
+        const bool shank = is_shank(c);
+        auto applies = [&](const CalibrationInput& in) { return shank ? in.shank : in.thigh; };
+        std::vector<double> a_rows0, a_rows1, rhs;
+        std::vector<const CalibrationInput*> used;
+        if (kind_of_channel(c) == SensorKind::accelerometer) {
+            // mean(V) = offset + S * f over the static poses.
+            bool seen[4] = {false, false, false, false};
+            for (const auto& in : inputs) {
+                if (!applies(in) || in.pose == CalibrationPose::rotation) continue;
+                double f = 0.0;
+                const bool radial = is_radial(c);
+                switch (in.pose) {
+                    case CalibrationPose::radial_up: f = radial ? g : 0.0; seen[0] = true; break;
+                    case CalibrationPose::radial_down: f = radial ? -g : 0.0; seen[1] = true; break;
+                    case CalibrationPose::tangential_up: f = radial ? 0.0 : g; seen[2] = true; break;
+                    case CalibrationPose::tangential_down: f = radial ? 0.0 : -g; seen[3] = true; break;
+                    default: f = 0.0; break;
+                }
+                a_rows0.push_back(1.0);
+                a_rows1.push_back(f);
+                rhs.push_back(mean_of(in.capture.volts[c]));
+                used.push_back(&in);
+            }
+            const CalibrationPose needed[4] = {CalibrationPose::radial_up, CalibrationPose::radial_down,
+                                               CalibrationPose::tangential_up,
+                                               CalibrationPose::tangential_down};
+            for (int p = 0; p < 4; ++p) {
+                if (!seen[p])
+                    throw InputError("calibration of " + cname + ": no capture of pose " +
+                                     std::string(name_of(needed[p])) + " for the " +
+                                     (shank ? "shank" : "thigh") + " strip");
+            }
+        } else {
+            // Accumulated angle: A * integral(V) + omega_off * T = rotation (0 when static).
+            for (const auto& in : inputs) {
+                if (!applies(in)) continue;
+                double integral = 0.0;
+                double length = 0.0;
+                double target = 0.0;
+                if (in.pose == CalibrationPose::rotation) {
+                    integrate(in.capture, c, in.rotation_start_s - lim.rotation_margin_s,
+                              in.rotation_end_s + lim.rotation_margin_s, integral, length);
+                    target = in.rotation_rad;
+                } else {
+                    integrate(in.capture, c, -1e300, 1e300, integral, length);
+                }
+                if (!(length > 0.0)) continue;
+                a_rows0.push_back(integral);
+                a_rows1.push_back(length);
+                rhs.push_back(target);
+                used.push_back(&in);
+            }
+            bool rotations = false;
+            bool statics = false;
+            for (const auto* in : used) {
+                (in->pose == CalibrationPose::rotation ? rotations : statics) = true;
+            }
+            if (!statics)
+                throw InputError("calibration of " + cname + ": no static capture of the " +
+                                 std::string(shank ? "shank" : "thigh") + " strip (gyro offset)");
+            if (!rotations)
+                throw InputError("calibration of " + cname + ": no rotation capture of the " +
+                                 std::string(shank ? "shank" : "thigh") + " strip (gyro scale)");
+        }
+        const auto n = static_cast<Eigen::Index>(rhs.size());
+        Eigen::MatrixXd a(n, 2);
+        Eigen::VectorXd b(n);
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const auto k = static_cast<std::size_t>(i);
+            a(i, 0) = a_rows0[k];
+            a(i, 1) = a_rows1[k];
+            b(i) = rhs[k];
+        }
+        const Eigen::VectorXd x = a.colPivHouseholderQr().solve(b);
+        const Eigen::VectorXd r = a * x - b;
+        ChannelCalibration& ch = cal.channels[c];
+        ch.equations = static_cast<std::size_t>(n);
+        double worst = 0.0;
+        std::size_t worst_i = 0;
+        for (Eigen::Index i = 0; i < n; ++i) {
+            const double res = kind_of_channel(c) == SensorKind::accelerometer ? r(i) : r(i) * kDeg;
+            result.residuals.push_back({c, used[static_cast<std::size_t>(i)]->name,
+                                        used[static_cast<std::size_t>(i)]->pose, res});
+            if (std::abs(res) > worst) {
+                worst = std::abs(res);
+                worst_i = static_cast<std::size_t>(i);
+            }
+        }
+        ch.residual = std::sqrt(r.squaredNorm() / static_cast<double>(n)) *
+                      (kind_of_channel(c) == SensorKind::accelerometer ? 1.0 : kDeg);
+        const std::string worst_pose = std::string(name_of(used[worst_i]->pose)) + " (" +
+                                       used[worst_i]->name + ")";
+        double sensitivity = 0.0;
+        double nominal = 0.0;
+        double tolerance = 0.0;
+        if (kind_of_channel(c) == SensorKind::accelerometer) {
+            ch.offset_v = x(0);
+            sensitivity = x(1);
+            nominal = lim.accel_sensitivity_nominal;
+            tolerance = lim.accel_gain_tolerance;
+            if (worst > lim.max_accel_residual_v) {
+                std::ostringstream msg;
+                msg << "calibration of " << cname << ": pose " << worst_pose << " is off the fit by "
+                    << worst << " V (limit " << lim.max_accel_residual_v
+                    << " V): wrong pose, or the sensor is faulty";
+                throw InputError(msg.str());
+            }
+        } else {
+            const double scale_a = x(0);
+            const double omega_off = x(1);
+            if (!(std::abs(scale_a) > 0.0))
+                throw InputError("calibration of " + cname + ": the gyro does not respond to rotation");
+            ch.offset_v = -omega_off / scale_a;
+            sensitivity = 1.0 / scale_a;
+            nominal = lim.gyro_sensitivity_nominal;
+            tolerance = lim.gyro_gain_tolerance;
+            if (worst > lim.max_gyro_residual_deg) {
+                std::ostringstream msg;
+                msg << "calibration of " << cname << ": capture " << worst_pose << " is off the fit by "
+                    << worst << " deg (limit " << lim.max_gyro_residual_deg
+                    << " deg): wrong rotation angle or time, or the gyro is faulty";
+                throw InputError(msg.str());
+            }
+        }
+        ch.scale = 1.0 / sensitivity;
+        if (!(std::abs(sensitivity / nominal - 1.0) <= tolerance)) {
+            std::ostringstream msg;
+            msg << "calibration of " << cname << ": implausible gain " << sensitivity
+                << (kind_of_channel(c) == SensorKind::accelerometer ? " V/(m/s^2)" : " V/(rad/s)")
+                << " (nominal " << nominal << " +-" << tolerance * 100.0 << " %), worst pose "
+                << worst_pose;
+            throw InputError(msg.str());
+        }
+        if (!(std::abs(ch.offset_v - kMidSupplyV) <= lim.offset_tolerance_v)) {
+            std::ostringstream msg;
+            msg << "calibration of " << cname << ": implausible offset " << ch.offset_v
+                << " V (nominal " << kMidSupplyV << " +-" << lim.offset_tolerance_v
+                << " V), worst pose " << worst_pose;
+            throw InputError(msg.str());
+        }
+    }
+    return result;
+}
+
+}  // namespace kinelog::host
