@@ -264,6 +264,7 @@ BodyState WalkingModel::at(double t) const {
     const Jet x{xv * std::sin(ph), xv * w2 * std::cos(ph), -xv * w2 * w2 * std::sin(ph)};
     const Jet hx = product(w, x);
     const Jet hy = product(w, y);
+    st.hip_pos = {hx.value, hy.value};
     st.hip_acc = {hx.d2, hy.d2};
 
     // Knee = hip + L (sin phi, -cos phi); differentiate twice.
@@ -271,6 +272,7 @@ BodyState WalkingModel::at(double t) const {
     const double c = std::cos(st.thigh.phi);
     const double om2 = st.thigh.omega * st.thigh.omega;
     const double l = body_.thigh_length_m;
+    st.knee_pos = {st.hip_pos.x + l * s, st.hip_pos.y - l * c};
     st.knee_acc = {st.hip_acc.x + l * (st.thigh.alpha * c - om2 * s),
                    st.hip_acc.y + l * (st.thigh.alpha * s + om2 * c)};
     return st;

@@ -43,7 +43,12 @@ int run(int argc, char** argv) {
     app.add_flag("--ideal", ideal, "exact signals (nominal front end, no noise or pose errors)");
     app.add_option("--true-calibration", true_calibration,
                    "also write the simulated unit's exact calibration file (JSON)");
-    CLI11_PARSE(app, argc, argv);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        // --help is a success; any other parse failure is a usage error (docs/cli.md).
+        return app.exit(e) == 0 ? 0 : 2;
+    }
     try {
         if (ideal) config.realism = kinelog::sim::Realism::ideal();
         const kinelog::sim::SessionGenerator gen(config);

@@ -88,7 +88,12 @@ int run_walk(int argc, char** argv) {
         ->capture_default_str()
         ->check(CLI::Range(0.0, 60.0));
     app.add_option("--winter", winter, "Winter's normative gait curves (CSV)")->capture_default_str();
-    CLI11_PARSE(app, argc, argv);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        // --help is a success; any other parse failure is a usage error (docs/cli.md).
+        return app.exit(e) == 0 ? 0 : 2;
+    }
     try {
         if (winter.empty()) throw kinelog::host::InputError("no --winter file given");
         const auto curves = kinelog::sim::load_winter_csv(winter);
@@ -109,7 +114,12 @@ int run_standing(int argc, char** argv) {
     CommonOptions o;
     o.duration_s = 10.0;
     add_common(app, o);
-    CLI11_PARSE(app, argc, argv);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        // --help is a success; any other parse failure is a usage error (docs/cli.md).
+        return app.exit(e) == 0 ? 0 : 2;
+    }
     try {
         const kinelog::sim::SessionGenerator gen(config_of(o));
         const auto w = gen.quiet_standing(o.duration_s);

@@ -102,6 +102,8 @@ struct Vec2 {
 struct BodyState {
     SegmentMotion shank;
     SegmentMotion thigh;
+    Vec2 hip_pos;   // m, global, relative to the hip's mean position on the treadmill
+    Vec2 knee_pos;  // m
     Vec2 hip_acc;   // m/s^2, global
     Vec2 knee_acc;  // m/s^2, global
     double gait_phase = 0.0;  // 0 at heel strike of the instrumented leg
