@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numeric>
@@ -247,6 +248,54 @@ TEST(SessionGenerator, SameSeedSameCapturesOtherSeedOthers) {
     EXPECT_EQ(a[3].capture.volts, b[3].capture.volts);
     EXPECT_NE(a[3].capture.volts, c[3].capture.volts);
     EXPECT_EQ(*a[0].capture.metadata.find("calibration.pose"), "radial-up");
+}
+
+}  // namespace
+
+namespace {
+
+// The paper's Table 1: reference peak-to-peak ranges from the slowest to the fastest
+// speed. Every simulated walk, seen as the paper's reference was processed (3 Hz
+// zero-phase low-pass), must lie within them, and the ranges must grow with speed.
+TEST(WalkingGenerator, WalksLandInThePapersTable1Ranges) {
+    struct Range {
+        Q q;
+        const char* name;
+        double low, high;
+    };
+    const Range ranges[] = {{Q::shank_angle, "shank angle rad", 0.92, 1.26},
+                            {Q::shank_omega, "shank omega rad/s", 4.2, 8.3},
+                            {Q::knee_acc_t, "knee acc_t m/s^2", 4.1, 14.6},
+                            {Q::shank_alpha, "shank alpha rad/s^2", 33.0, 84.0}};
+    const auto curves = load_winter_csv(kWinter);
+    std::printf("%-10s %-9s", "speed", "stride_s");
+    for (const auto& r : ranges) std::printf(" %20s", r.name);
+    std::printf("\n");
+    std::array<double, 4> previous{};
+    for (double v : kPaperSpeedsKmh) {
+        WalkTiming timing;
+        timing.speed_kmh = v;
+        const SessionGenerator gen(GeneratorConfig{});
+        const auto w = gen.walk(curves, timing, 25.0);
+        const auto ref = lowpass_truth(w.truth, 3.0);
+        std::printf("%-10.1f %-9.3f", v, WalkingModel(curves, timing).stride_s());
+        for (std::size_t k = 0; k < 4; ++k) {
+            // Steady walking, away from the filter's ends: 8 s to 20 s.
+            double lo = 1e300, hi = -1e300;
+            const auto& col = ref.column(ranges[k].q);
+            for (std::size_t i = 800; i < 2000; ++i) {
+                lo = std::min(lo, col[i]);
+                hi = std::max(hi, col[i]);
+            }
+            const double p2p = hi - lo;
+            std::printf(" %20.3f", p2p);
+            EXPECT_GE(p2p, ranges[k].low) << ranges[k].name << " at " << v << " km/h";
+            EXPECT_LE(p2p, ranges[k].high) << ranges[k].name << " at " << v << " km/h";
+            EXPECT_GT(p2p, previous[k]) << ranges[k].name << " at " << v << " km/h";
+            previous[k] = p2p;
+        }
+        std::printf("\n");
+    }
 }
 
 }  // namespace

@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <random>
 
+#include "kinelog/dsp.hpp"
+#include "kinelog/host/input_error.hpp"
+
 namespace kinelog::sim {
 
 namespace {
@@ -357,6 +360,24 @@ std::vector<SessionGenerator::NamedCapture> SessionGenerator::calibration_captur
     nc.capture.metadata.set(std::string(host::calibration_keys::pose), "flat");
     nc.capture.metadata.set(std::string(host::calibration_keys::strip), "both");
     out.push_back(std::move(nc));
+    return out;
+}
+
+host::Kinematics lowpass_truth(const host::Kinematics& truth, double fc_hz, int order) {
+    const double fs = truth.sample_rate_hz();
+    const auto sos = dsp::butter_lowpass_sos<double>(order, fc_hz, fs);
+    if (!sos) throw host::InputError("cannot design a " + std::to_string(order) + "th-order " +
+                                     number_text(fc_hz) + " Hz low-pass at " + number_text(fs) + " Hz");
+    host::Kinematics out = truth;
+    for (auto& column : out.columns) {
+        std::vector<double> filtered(column.size());
+        if (!dsp::sosfiltfilt(sos.value(), column, filtered))
+            throw host::InputError("truth too short (" + std::to_string(column.size()) +
+                                   " samples) for the zero-phase filter");
+        column = std::move(filtered);
+    }
+    out.metadata.set("truth_lowpass", number_text(fc_hz) + " Hz, order " + std::to_string(order) +
+                                          ", zero phase");
     return out;
 }
 

@@ -30,6 +30,7 @@ struct CommonOptions {
     std::string out;
     std::string truth;
     std::string true_calibration;
+    double truth_lowpass_hz = 0.0;
 };
 
 void add_common(CLI::App& app, CommonOptions& o) {
@@ -50,6 +51,11 @@ void add_common(CLI::App& app, CommonOptions& o) {
                  "tape-measured r1/r2 equal to the true ones");
     app.add_option("--true-calibration", o.true_calibration,
                    "also write the simulated unit's exact calibration file (JSON)");
+    app.add_option("--truth-lowpass", o.truth_lowpass_hz,
+                   "low-pass the truth with a 6th-order zero-phase Butterworth at this cut-off "
+                   "in Hz, as the paper processed its optical reference (0: exact truth)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1000.0));
 }
 
 GeneratorConfig config_of(const CommonOptions& o) {
@@ -63,7 +69,10 @@ GeneratorConfig config_of(const CommonOptions& o) {
 void write_outputs(const CommonOptions& o, const kinelog::sim::SessionGenerator& gen,
                    const kinelog::sim::SessionGenerator::Walk& w) {
     kinelog::host::write_capture_csv(o.out, w.capture);
-    if (!o.truth.empty()) kinelog::host::write_kinematics_csv(o.truth, w.truth);
+    if (!o.truth.empty())
+        kinelog::host::write_kinematics_csv(
+            o.truth, o.truth_lowpass_hz > 0.0 ? kinelog::sim::lowpass_truth(w.truth, o.truth_lowpass_hz)
+                                              : w.truth);
     if (!o.true_calibration.empty())
         kinelog::host::save_calibration(o.true_calibration,
                                         gen.unit().true_calibration(gen.config().gravity));

@@ -139,4 +139,9 @@ private:
 /// The truth of one instant as a kinematics frame.
 host::KinematicsFrame truth_frame(double t, const BodyState& s);
 
+/// The truth as a reference processed the paper's way would see it: every column
+/// low-passed by a zero-phase Butterworth (scipy's sosfiltfilt semantics; the paper's is
+/// 6th order, 3 Hz). Throws InputError if the design fails or the table is too short.
+host::Kinematics lowpass_truth(const host::Kinematics& truth, double fc_hz, int order = 6);
+
 }  // namespace kinelog::sim
