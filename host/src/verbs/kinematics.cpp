@@ -1,0 +1,178 @@
+// kinelog kinematics: capture CSV + calibration + geometry -> kinematics CSV.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include "kinelog/fixed.hpp"
+#include "kinelog/host/calibration.hpp"
+#include "kinelog/host/input_error.hpp"
+#include "kinelog/host/kinematics_pipeline.hpp"
+#include "kinelog/host/zero_phase_stages.hpp"
+#include "verb.hpp"
+
+namespace {
+
+using namespace kinelog;
+using namespace kinelog::host;
+
+// Geometry given on the command line wins; otherwise the capture's metadata
+// (`shank.r1_m`, ...), as kinelog-sim and the logger's session record write it.
+double geometry(const std::optional<double>& option, const CsvMetadata& md, const char* key,
+                const std::string& file) {
+    if (option) return *option;
+    const std::string* v = md.find(key);
+    if (v == nullptr)
+        throw InputError(file, 0, 0,
+                         std::string("no geometry: give --") + key + " (or the metadata key '" + key + "')");
+    try {
+        std::size_t used = 0;
+        const double d = std::stod(*v, &used);
+        if (used != v->size()) throw std::invalid_argument("trailing");
+        return d;
+    } catch (const std::exception&) {
+        throw InputError(file, 0, 0, std::string("metadata '") + key + "' is not a number: '" + *v + "'");
+    }
+}
+
+std::array<double, 2> parse_period(const std::string& text) {
+    const std::size_t colon = text.find(':');
+    try {
+        if (colon == std::string::npos) throw std::invalid_argument("no colon");
+        std::size_t u1 = 0, u2 = 0;
+        const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+        const double s = std::stod(a, &u1), e = std::stod(b, &u2);
+        if (u1 != a.size() || u2 != b.size() || !(e > s) || s < 0.0) throw std::invalid_argument("order");
+        return {s, e};
+    } catch (const std::exception&) {
+        throw InputError("--static '" + text + "': expected START:END in seconds with 0 <= START < END");
+    }
+}
+
+template <class T>
+PipelineReport run_typed(const std::string& capture, const SessionSetup& setup, const PipelineOptions& opt,
+                         const std::optional<LowPass>& low_pass, KinematicsSink& sink) {
+    CsvFrameSource source(capture);
+    if (low_pass) {
+        const dsp::Sos<T> sos = design_low_pass<T>(*low_pass, source.rate_hz());
+        BlockZeroPhaseStage<T> stage(sos, 4096);
+        return run_kinematics_pipeline<T>(source, setup, opt, stage, sink);
+    }
+    PassThroughStage<T> stage;
+    return run_kinematics_pipeline<T>(source, setup, opt, stage, sink);
+}
+
+int run_kinematics(int argc, char** argv) {
+    CLI::App app{
+        "Computes shank, thigh and knee kinematics from a capture (Mayagoitia et al. 2002):\n"
+        "calibration applied to the volts, the static period found (the quietest window in\n"
+        "which every point senses 1 g) or given, each gyro re-zeroed there, the paper's\n"
+        "zero-phase Butterworth low-pass, angles by trapezoidal integration of the gyros with\n"
+        "the offset of Eq. 7, angular acceleration by Eq. 4, knee linear acceleration by\n"
+        "Eq. 2/3. Writes a kinematics CSV (docs/formats.md); a summary goes to stderr.",
+        "kinelog kinematics"};
+    std::string capture, calibration_file, output = "-", static_text, alpha = "eq4", type = "double", leg;
+    std::optional<double> shank_r1, shank_r2, thigh_r1, thigh_r2;
+    LowPass lp;
+    bool no_filter = false, no_rezero = false;
+    PipelineOptions opt;
+    app.add_option("capture", capture, "capture CSV (volts; docs/formats.md)")->required();
+    app.add_option("-c,--calibration", calibration_file, "calibration file (JSON, from kinelog calibrate)")
+        ->required();
+    app.add_option("-o,--output", output, "kinematics CSV to write ('-': standard output)")->capture_default_str();
+    app.add_option("--shank.r1_m", shank_r1, "shank: distance of point 1 from the knee, m (default: capture metadata)");
+    app.add_option("--shank.r2_m", shank_r2, "shank: distance of point 2 from the knee, m (default: capture metadata)");
+    app.add_option("--thigh.r1_m", thigh_r1, "thigh: distance of point 1 from the hip, m (default: capture metadata)");
+    app.add_option("--thigh.r2_m", thigh_r2, "thigh: distance of point 2 from the hip, m (default: capture metadata)");
+    app.add_option("--static", static_text,
+                   "static period START:END in seconds of capture time (default: found automatically)");
+    app.add_option("--static-window", opt.static_window_s, "length of the automatically found static period, s")
+        ->capture_default_str();
+    app.add_option("--static-max-gyro", opt.static_max_gyro_rms,
+                   "largest gyro rms (rad/s, about its mean) of a static period found automatically")
+        ->capture_default_str();
+    app.add_flag("--no-gyro-rezero", no_rezero, "keep the calibration's gyro offsets (do not re-zero at the static period)");
+    app.add_option("--filter-order", lp.order, "Butterworth order of the zero-phase low-pass")->capture_default_str();
+    app.add_option("--cutoff", lp.cutoff_hz, "cut-off of the low-pass, Hz")->capture_default_str();
+    app.add_flag("--no-filter", no_filter, "no low-pass (raw signals)");
+    app.add_option("--output-rate", opt.output_rate_hz,
+                   "output rate in Hz, a whole divisor of the capture rate (0: the capture's rate)")
+        ->capture_default_str();
+    app.add_option("--alpha", alpha, "angular acceleration: eq4 (two tangential accelerometers) or gyro "
+                                     "(central difference of the filtered gyro)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"eq4", "gyro"}));
+    app.add_option("--leg", leg, "right or left (default: capture metadata 'leg', else right)")
+        ->check(CLI::IsMember({"right", "left"}));
+    app.add_option("--type", type, "arithmetic of the pipeline: double, float or fixed (Q15.16, as on the logger)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"double", "float", "fixed"}));
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? 0 : 2;
+    }
+    try {
+        opt.alpha = alpha == "gyro" ? AlphaSource::gyro : AlphaSource::eq4;
+        opt.rezero_gyro = !no_rezero;
+        if (!static_text.empty()) opt.static_period_s = parse_period(static_text);
+
+        const Calibration cal = load_calibration(calibration_file);
+        SessionSetup setup;
+        for (std::size_t c = 0; c < kCaptureChannels; ++c)
+            setup.channels[c] = {cal.channels[c].offset_v, cal.channels[c].scale};
+        setup.gravity_m_s2 = cal.gravity_m_s2;
+        const CsvMetadata md = CaptureCsvReader(capture).metadata();
+        apply_capture_metadata(md, capture, setup);
+        if (!leg.empty()) setup.leg = leg == "left" ? kin::Leg::left : kin::Leg::right;
+        setup.shank_r1_m = geometry(shank_r1, md, "shank.r1_m", capture);
+        setup.shank_r2_m = geometry(shank_r2, md, "shank.r2_m", capture);
+        setup.thigh_r1_m = geometry(thigh_r1, md, "thigh.r1_m", capture);
+        setup.thigh_r2_m = geometry(thigh_r2, md, "thigh.r2_m", capture);
+
+        CsvMetadata out_md;
+        out_md.set("source", "kinelog kinematics");
+        out_md.set("capture", capture);
+        out_md.set("calibration", calibration_file);
+        out_md.set("arithmetic", type);
+        out_md.set("low_pass", no_filter ? "none"
+                                         : "butterworth order " + std::to_string(lp.order) + ", " +
+                                               std::to_string(lp.cutoff_hz) + " Hz, zero phase");
+        out_md.set("alpha", alpha);
+        std::ofstream file;
+        if (output != "-") {
+            file.open(output, std::ios::binary);
+            if (!file) throw InputError(output, 0, 0, "cannot create file");
+        }
+        std::ostream& out = output == "-" ? std::cout : file;
+        CsvKinematicsSink sink(out, out_md);
+        const std::optional<LowPass> filter = no_filter ? std::nullopt : std::optional<LowPass>(lp);
+        PipelineReport r;
+        if (type == "float")
+            r = run_typed<float>(capture, setup, opt, filter, sink);
+        else if (type == "fixed")
+            r = run_typed<fix_t>(capture, setup, opt, filter, sink);
+        else
+            r = run_typed<double>(capture, setup, opt, filter, sink);
+        out.flush();
+        if (!out) throw InputError(output, 0, 0, "write failed");
+        std::fprintf(stderr,
+                     "kinematics: %zu frames at %g Hz -> %zu frames; static period %.3f-%.3f s (%s), "
+                     "gyro rms there %.4f / %.4f rad/s, re-zeroed by %.4f / %.4f rad/s; standing angles "
+                     "shank %.4f, thigh %.4f rad\n",
+                     r.frames_in, r.rate_hz, r.frames_out, r.static_start_s, r.static_end_s,
+                     r.static_found_automatically ? "found" : "given", r.static_gyro_rms[0], r.static_gyro_rms[1],
+                     r.gyro_rezero[0], r.gyro_rezero[1], r.static_angle[0], r.static_angle[1]);
+        return 0;
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "kinelog kinematics: %s\n", e.what());
+        return 1;
+    }
+}
+
+}  // namespace
+
+KINELOG_VERB("kinematics", "kinematics CSV from a capture, a calibration and the geometry", run_kinematics);
