@@ -3,12 +3,14 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "kinelog/host/compare.hpp"
 #include "kinelog/host/input_error.hpp"
 #include "kinelog/host/kinematics_csv.hpp"
+#include "kinelog/host/sync_align.hpp"
 #include "verb.hpp"
 
 namespace {
@@ -24,7 +26,7 @@ int run_compare(int argc, char** argv) {
         "t + lag matches REF at t), then both are linearly interpolated to common times.\n"
         "Only times where both values are known count.",
         argv[0]};
-    std::string ref_path, est_path, out_path, align_on;
+    std::string ref_path, est_path, out_path, align_on, ref_sync_path, est_sync_path;
     std::vector<std::string> quantity_names;
     bool json = false;
     kinelog::host::CompareOptions options;
@@ -51,6 +53,12 @@ int run_compare(int argc, char** argv) {
                    "seconds left out at both ends of the common span (filter edges)")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
+    app.add_option("--ref-sync", ref_sync_path,
+                   "sync edges CSV of the reference's recording (docs/sync.md); with --est-sync, "
+                   "EST is put on REF's time base by the sync pulses (offset and drift) instead "
+                   "of by cross-correlation");
+    app.add_option("--est-sync", est_sync_path,
+                   "sync edges CSV of the estimate's session (the logger's SYNC events)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -77,10 +85,48 @@ int run_compare(int argc, char** argv) {
     }
     try {
         const auto ref = kinelog::host::read_kinematics_csv(ref_path);
-        const auto est = kinelog::host::read_kinematics_csv(est_path);
+        auto est = kinelog::host::read_kinematics_csv(est_path);
+        // Sync pulses on both sides give the time relation directly (offset and drift);
+        // otherwise the curves' cross-correlation finds a lag.
+        const bool by_sync = !ref_sync_path.empty() && !est_sync_path.empty();
+        if (!ref_sync_path.empty() != !est_sync_path.empty()) {
+            std::fprintf(stderr, "kinelog compare: --ref-sync and --est-sync go together\n");
+            return 2;
+        }
+        kinelog::host::SyncAlignment sync_alignment;
+        if (by_sync) {
+            sync_alignment = kinelog::host::align_sync(
+                kinelog::host::read_sync_edges_csv(est_sync_path),
+                kinelog::host::read_sync_edges_csv(ref_sync_path), {}, est_sync_path, ref_sync_path);
+            est = kinelog::host::resample_to_reference(est, sync_alignment);
+            options.max_lag_s = 0.0;
+        }
         const auto c = kinelog::host::compare_kinematics(ref, est, options, ref_path, est_path);
-        const std::string text = json ? kinelog::host::comparison_json(c, ref_path, est_path)
-                                      : kinelog::host::format_comparison(c, ref_path, est_path);
+        std::string text;
+        if (json) {
+            auto j = nlohmann::json::parse(kinelog::host::comparison_json(c, ref_path, est_path));
+            j["alignment"] = by_sync ? "sync" : "cross-correlation";
+            if (by_sync) {
+                j["sync"] = nlohmann::json::parse(kinelog::host::alignment_json(sync_alignment));
+            }
+            text = j.dump(2) + "\n";
+        } else {
+            text = kinelog::host::format_comparison(c, ref_path, est_path);
+            const std::size_t at = text.find("alignment: ");
+            if (at != std::string::npos) {
+                const std::size_t end = text.find('\n', at);
+                if (by_sync) {
+                    char line[200];
+                    std::snprintf(line, sizeof line,
+                                  "alignment: sync pulses, offset %.6f s, drift %.3f ppm (%zu shared pulses)",
+                                  sync_alignment.offset_s, sync_alignment.drift_ppm,
+                                  sync_alignment.shared_pulses);
+                    text.replace(at, end - at, line);
+                } else {
+                    text.insert(at + 11, "cross-correlation ");
+                }
+            }
+        }
         if (out_path.empty()) {
             std::fwrite(text.data(), 1, text.size(), stdout);
         } else {

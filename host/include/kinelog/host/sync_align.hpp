@@ -1,0 +1,83 @@
+// Putting a session and a reference recording on one timeline from the sync pulses both
+// recorded (docs/sync.md): the sync edges CSV both sides are read from, the least-squares
+// fit of offset and drift over the pulses they share, and resampling onto the
+// reference's time base.
+//
+//   # sync.period_s: 0.5
+//   time_s,level
+//   12.000031,1
+//   12.100029,0
+#pragma once
+
+#include <cstddef>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "kinelog/host/kinematics_csv.hpp"
+#include "kinelog/host/numeric_csv.hpp"
+#include "kinelog/sync.hpp"
+
+namespace kinelog::host {
+
+/// Edges of a sync line on one recorder's clock.
+struct SyncEdges {
+    CsvMetadata metadata;
+    double period_s = 0.0;  // nominal pulse period (`sync.period_s`)
+    std::vector<sync::Edge> edges;
+};
+
+SyncEdges read_sync_edges_csv(const std::string& path);
+SyncEdges read_sync_edges_csv(std::istream& in, const std::string& name);
+void write_sync_edges_csv(std::ostream& out, const SyncEdges& e);
+void write_sync_edges_csv(const std::string& path, const SyncEdges& e);
+
+/// The decoded pulses of a file; InputError (naming the edge and what is wrong) when the
+/// train does not decode.
+std::vector<sync::Pulse> decode_sync_edges(const SyncEdges& e, const std::string& name);
+
+struct AlignOptions {
+    /// Fewest pulses both recordings must share; fewer is refused.
+    std::size_t min_shared = 2 * sync::kWindowPulses;
+    /// Largest accepted residual of one pulse, in periods (a larger one means the two
+    /// recordings disagree about the train, not a clock difference).
+    double max_residual_periods = 0.05;
+};
+
+/// reference time = offset_s + (1 + drift_ppm * 1e-6) * session time
+struct SyncAlignment {
+    double offset_s = 0.0;
+    double offset_sd_s = 0.0;   // standard error
+    double drift_ppm = 0.0;
+    double drift_sd_ppm = 0.0;  // standard error
+    double residual_rms_s = 0.0;
+    double residual_max_s = 0.0;
+    std::size_t session_pulses = 0;
+    std::size_t reference_pulses = 0;
+    std::size_t shared_pulses = 0;
+
+    double to_reference(double session_t) const {
+        return offset_s + (1.0 + drift_ppm * 1e-6) * session_t;
+    }
+    double to_session(double reference_t) const {
+        return (reference_t - offset_s) / (1.0 + drift_ppm * 1e-6);
+    }
+};
+
+/// Matches the pulses of both recordings by their place in the code and fits offset and
+/// drift by least squares over the active edges. InputError when a train does not
+/// decode, the periods differ, too few pulses are shared, or a residual is too large.
+SyncAlignment align_sync(const SyncEdges& session, const SyncEdges& reference,
+                         const AlignOptions& options, const std::string& session_name,
+                         const std::string& reference_name);
+
+/// The session's kinematics at the reference's times: uniform times at the session's
+/// rate on the reference clock, covering the span the session maps onto.
+Kinematics resample_to_reference(const Kinematics& session, const SyncAlignment& a);
+
+/// Human-readable summary (several lines).
+std::string format_alignment(const SyncAlignment& a);
+/// JSON object of the figures.
+std::string alignment_json(const SyncAlignment& a);
+
+}  // namespace kinelog::host
