@@ -35,7 +35,7 @@ inline constexpr std::size_t kHeaderSize = 12;
 inline constexpr std::size_t kTrailerSize = 4;
 inline constexpr std::size_t kFrameOverhead = kHeaderSize + kTrailerSize;
 
-/// The largest request payload (set-config is the largest request, 44 bytes); a request
+/// The largest request payload (set-config is the largest request, 36 bytes); a request
 /// announcing more is refused with Status::oversized_length.
 inline constexpr std::size_t kMaxRequestPayload = 128;
 inline constexpr std::size_t kMaxRequestFrame = kMaxRequestPayload + kFrameOverhead;
@@ -141,7 +141,7 @@ bool decode_identity(std::span<const std::uint8_t> in, Identity& v);
 enum class RingPolicy : std::uint8_t { stop_when_full = 0, overwrite_oldest = 1 };
 enum class Leg : std::uint8_t { left = 0, right = 1 };
 
-inline constexpr std::size_t kSubjectLabelLength = 32;
+inline constexpr std::size_t kSubjectLabelLength = 24;  // as the log format's session start
 
 /// Sensor positions on each segment: distances from the proximal joint centre of
 /// point 1 and point 2 (docs/sagittal-model.md), in tenths of a millimetre.
@@ -157,7 +157,7 @@ struct Config {
     Geometry geometry;
     std::array<char, kSubjectLabelLength + 1> subject{};  // NUL-terminated, printable ASCII
 };
-inline constexpr std::size_t kConfigSize = 44;
+inline constexpr std::size_t kConfigSize = 36;
 inline constexpr std::uint16_t kMinSampleRateHz = 10;
 inline constexpr std::uint16_t kMaxSampleRateHz = 1000;
 /// Positions must lie on the 30 cm strip plus its offset from the joint: at most 60 cm.
