@@ -2,23 +2,11 @@
 
 #include <cstring>
 
+#include "kinelog/crc.hpp"
+
 namespace kinelog::protocol {
 
 namespace {
-
-// CRC-32C by table (1 KiB of flash), built at compile time: the device checksums every
-// 4 KiB log chunk at the full-speed rate, where a bitwise loop would cost a quarter of
-// the CPU.
-constexpr std::array<std::uint32_t, 256> make_crc_table() {
-    std::array<std::uint32_t, 256> table{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-        std::uint32_t c = i;
-        for (int k = 0; k < 8; ++k) c = (c & 1u) ? (c >> 1) ^ 0x82F63B78u : c >> 1;
-        table[i] = c;
-    }
-    return table;
-}
-constexpr std::array<std::uint32_t, 256> kCrcTable = make_crc_table();
 
 bool printable_label(const std::array<char, kSubjectLabelLength + 1>& label) {
     bool ended = false;
@@ -37,9 +25,9 @@ bool printable_label(const std::array<char, kSubjectLabelLength + 1>& label) {
 }  // namespace
 
 std::uint32_t crc32c(std::span<const std::uint8_t> data, std::uint32_t previous) {
-    std::uint32_t c = previous ^ 0xFFFFFFFFu;
-    for (const std::uint8_t b : data) c = kCrcTable[(c ^ b) & 0xFFu] ^ (c >> 8);
-    return c ^ 0xFFFFFFFFu;
+    // The table-driven CRC of common/crc.hpp (1 KiB of flash): the device checksums
+    // every 4 KiB log chunk at the full-speed rate.
+    return crc::crc32c_raw_update(previous ^ crc::kCrc32cXorOut, data) ^ crc::kCrc32cXorOut;
 }
 
 void put_u16(std::uint8_t* p, std::uint16_t v) {

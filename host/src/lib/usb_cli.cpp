@@ -1,0 +1,42 @@
+#include "kinelog/host/usb_cli.hpp"
+
+#include <cstdio>
+#include <ctime>
+
+#include "kinelog/host/input_error.hpp"
+
+namespace kinelog::host {
+
+const char* const kDeviceOptionHelp =
+    "the logger to use: its serial number or BUS-ADDRESS as `kinelog devices` lists "
+    "them (default: the only one attached)";
+
+int run_with_device(const char* verb, const std::string& selector,
+                    const std::function<int(UsbTransport&, DeviceClient&)>& body) {
+    try {
+        UsbContext context;
+        UsbTransport transport(context, selector);
+        DeviceClient client(transport);
+        return body(transport, client);
+    } catch (const DeviceError& e) {
+        std::fprintf(stderr, "kinelog %s: %s\n", verb, e.what());
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "kinelog %s: %s\n", verb, e.what());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "kinelog %s: %s\n", verb, e.what());
+    }
+    return 1;
+}
+
+std::string format_unix_ms(std::int64_t unix_ms) {
+    const std::time_t s = static_cast<std::time_t>(unix_ms / 1000);
+    std::tm tm{};
+    gmtime_r(&s, &tm);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%04d-%02d-%02d %02d:%02d:%02d.%03d UTC", tm.tm_year + 1900,
+                  tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec,
+                  static_cast<int>(unix_ms % 1000));
+    return buf;
+}
+
+}  // namespace kinelog::host
