@@ -1,0 +1,185 @@
+#include "kinelog/host/download.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <set>
+
+#include "kinelog/host/input_error.hpp"
+#include "kinelog/logfmt.hpp"
+
+namespace kinelog::host {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+struct Job {
+    std::string label;
+    fs::path path;
+    std::uint32_t offset = 0;  // in the log area
+    std::uint32_t length = 0;  // may wrap past the end of the log area
+    std::optional<std::uint32_t> session_id;
+};
+
+class Progress {
+public:
+    Progress(bool enabled, std::string label, std::uint64_t total, std::uint64_t already)
+        : enabled_(enabled), label_(std::move(label)), total_(total), done_(already),
+          start_(Clock::now()), last_(start_) {}
+    void add(std::uint64_t n) {
+        done_ += n;
+        fetched_ += n;
+        const auto now = Clock::now();
+        if (enabled_ && now - last_ > std::chrono::milliseconds(250)) {
+            last_ = now;
+            const double s = std::chrono::duration<double>(now - start_).count();
+            const double rate = s > 0 ? static_cast<double>(fetched_) / s : 0;
+            const double left = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0;
+            std::fprintf(stderr, "\r%s: %.1f/%.1f MiB  %.3f MB/s  %.0f s left   ", label_.c_str(),
+                         static_cast<double>(done_) / 1048576.0,
+                         static_cast<double>(total_) / 1048576.0, rate / 1e6, left);
+            std::fflush(stderr);
+        }
+    }
+    double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+    std::uint64_t fetched() const { return fetched_; }
+    void finish() {
+        if (!enabled_) return;
+        const double s = seconds();
+        std::fprintf(stderr, "\r%s: %llu bytes in %.2f s (%.3f MB/s)%20s\n", label_.c_str(),
+                     static_cast<unsigned long long>(fetched_), s,
+                     s > 0 ? static_cast<double>(fetched_) / s / 1e6 : 0.0, "");
+    }
+
+private:
+    bool enabled_;
+    std::string label_;
+    std::uint64_t total_;
+    std::uint64_t done_;
+    std::uint64_t fetched_ = 0;
+    Clock::time_point start_, last_;
+};
+
+/// A partial file must hold the start of the same session: its first sector header
+/// names the session (log format v1), so a stale .part is not silently extended.
+void check_partial(const fs::path& part, const Job& job, std::uint64_t have) {
+    if (!job.session_id || have < logfmt::kSectorHeaderSize) return;
+    std::ifstream in(part, std::ios::binary);
+    std::array<std::uint8_t, logfmt::kSectorHeaderSize> raw{};
+    in.read(reinterpret_cast<char*>(raw.data()), static_cast<std::streamsize>(raw.size()));
+    logfmt::SectorHeader h{};
+    if (!in || logfmt::decode_sector_header(raw.data(), h) != logfmt::HeaderStatus::valid ||
+        h.session_id != *job.session_id)
+        throw InputError(part.string(), 0, 0,
+                         "partial download does not belong to session " +
+                             std::to_string(*job.session_id) +
+                             " (remove it, or download into another directory)");
+}
+
+void fetch(DeviceClient& client, const Job& job, std::uint32_t log_size, const DownloadOptions& o,
+           DownloadSummary& summary) {
+    fs::path part = job.path;
+    part += ".part";
+    if (fs::exists(job.path)) {
+        const auto size = fs::file_size(job.path);
+        if (!o.overwrite) {
+            if (size == job.length) {
+                if (o.progress)
+                    std::fprintf(stderr, "%s: %s is already complete, skipped\n", job.label.c_str(),
+                                 job.path.string().c_str());
+                ++summary.files_skipped;
+                return;
+            }
+            throw InputError(job.path.string(), 0, 0,
+                             "exists with " + std::to_string(size) + " bytes, the logger has " +
+                                 std::to_string(job.length) +
+                                 ": not overwriting (use --overwrite to replace it)");
+        }
+    }
+    std::uint64_t have = 0;
+    if (fs::exists(part)) {
+        have = fs::file_size(part);
+        if (have > job.length)
+            throw InputError(part.string(), 0, 0,
+                             "partial download is longer than the session: remove it");
+        check_partial(part, job, have);
+        if (have > 0) ++summary.files_resumed;
+    }
+    std::FILE* out = std::fopen(part.string().c_str(), have > 0 ? "ab" : "wb");
+    if (!out) throw InputError(part.string(), 0, 0, "cannot write");
+    Progress progress(o.progress, job.label, job.length, have);
+    if (o.progress && have > 0)
+        std::fprintf(stderr, "%s: resuming at byte %llu of %u\n", job.label.c_str(),
+                     static_cast<unsigned long long>(have), static_cast<unsigned>(job.length));
+    try {
+        while (have < job.length) {
+            const std::uint32_t physical =
+                static_cast<std::uint32_t>((job.offset + have) % log_size);
+            const std::uint64_t left = job.length - have;
+            const std::uint64_t to_end = log_size - physical;
+            const auto n = static_cast<std::uint32_t>(left < to_end ? left : to_end);
+            client.read_log(physical, n, [&](std::uint32_t, std::span<const std::uint8_t> bytes) {
+                if (std::fwrite(bytes.data(), 1, bytes.size(), out) != bytes.size())
+                    throw InputError(part.string(), 0, 0, "write failed (disk full?)");
+                // Flushed chunk by chunk: what the file holds was verified and stays
+                // valid for a resume whatever happens next.
+                std::fflush(out);
+                have += bytes.size();
+                progress.add(bytes.size());
+            });
+        }
+    } catch (const DeviceGone& e) {
+        std::fclose(out);
+        if (o.progress) std::fprintf(stderr, "\n");
+        throw DeviceGone(std::string(e.what()) + "; " + std::to_string(have) + " of " +
+                         std::to_string(job.length) + " bytes kept in " + part.string() +
+                         ": run the same download again to resume");
+    } catch (...) {
+        std::fclose(out);
+        throw;
+    }
+    if (std::fclose(out) != 0) throw InputError(part.string(), 0, 0, "write failed");
+    fs::rename(part, job.path);
+    progress.finish();
+    summary.bytes += progress.fetched();
+    ++summary.files_written;
+}
+
+}  // namespace
+
+fs::path session_file(const fs::path& directory, std::uint32_t id) {
+    return directory / ("session-" + std::to_string(id) + ".klog");
+}
+
+DownloadSummary download(DeviceClient& client, const DownloadOptions& o) {
+    const protocol::Identity id = client.identify();
+    if (id.state == protocol::DeviceState::recording)
+        throw DeviceError("the logger is recording: stop it first (`kinelog stop`)");
+    std::vector<Job> jobs;
+    if (o.image) {
+        jobs.push_back({"image", *o.image, 0, id.flash_size, std::nullopt});
+    } else {
+        const auto sessions = client.list_sessions();
+        std::set<std::uint32_t> wanted(o.sessions.begin(), o.sessions.end());
+        for (const auto& s : sessions) {
+            if (!wanted.empty() && !wanted.count(s.id)) continue;
+            jobs.push_back({"session " + std::to_string(s.id), session_file(o.directory, s.id),
+                            s.log_offset, s.length, s.id});
+            wanted.erase(s.id);
+        }
+        if (!wanted.empty())
+            throw InputError("no session " + std::to_string(*wanted.begin()) +
+                             " on the logger (see `kinelog sessions`)");
+        if (jobs.empty() && o.progress) std::fprintf(stderr, "the logger holds no sessions\n");
+        fs::create_directories(o.directory);
+    }
+    DownloadSummary summary;
+    const auto start = Clock::now();
+    for (const Job& job : jobs) fetch(client, job, id.flash_size, o, summary);
+    summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return summary;
+}
+
+}  // namespace kinelog::host

@@ -1,0 +1,52 @@
+// kinelog download: sessions (or the whole log image) from a logger into files.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "kinelog/host/download.hpp"
+#include "kinelog/host/usb_cli.hpp"
+#include "verb.hpp"
+
+namespace {
+int run_download(int argc, char** argv) {
+    CLI::App app{
+        "Download every session (or those given with --session) into DIR/session-ID.klog: "
+        "the raw log data of each session, decodable by `kinelog sessions`/`export`. Every "
+        "chunk's CRC is verified before it is written. An interrupted download leaves "
+        "FILE.part; running the same command again resumes it. An existing complete file "
+        "is skipped; one that differs is never overwritten unless --overwrite is given. "
+        "With --image FILE the whole log area is saved instead (a flash image). Progress "
+        "(bytes/s, time left) goes to stderr; the last line gives the overall rate.",
+        "kinelog download"};
+    std::string device;
+    kinelog::host::DownloadOptions o;
+    std::string directory = ".";
+    std::string image;
+    bool quiet = false;
+    app.add_option("--device", device, kinelog::host::kDeviceOptionHelp);
+    app.add_option("-o,--output", directory, "directory for the session files")->capture_default_str();
+    app.add_option("--session", o.sessions, "session id to fetch (repeatable; default: all)");
+    app.add_option("--image", image, "save the whole log area into this file instead of sessions");
+    app.add_flag("--overwrite", o.overwrite, "replace existing files that differ");
+    app.add_flag("-q,--quiet", quiet, "no progress lines");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    o.directory = directory;
+    if (!image.empty()) o.image = image;
+    o.progress = !quiet;
+    return kinelog::host::run_with_device("download", device, [&](auto&, auto& client) {
+        const auto s = kinelog::host::download(client, o);
+        const double rate = s.seconds > 0 ? static_cast<double>(s.bytes) / s.seconds : 0.0;
+        std::printf("downloaded %llu bytes in %.2f s: %.3f MB/s (%.1f %% of the 1.216 MB/s "
+                    "full-speed bulk ceiling); %zu file(s) written, %zu resumed, %zu already "
+                    "complete\n",
+                    static_cast<unsigned long long>(s.bytes), s.seconds, rate / 1e6,
+                    rate / 1.216e6 * 100.0, s.files_written, s.files_resumed, s.files_skipped);
+        return 0;
+    });
+}
+}  // namespace
+
+KINELOG_VERB("download", "download sessions (or the whole log image) into files", run_download);
