@@ -8,7 +8,8 @@ endif()
 
 set(KINELOG_FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined
                        -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
-foreach(lib kinelog_common kinelog_host)
+# kinelog_fwapp: the firmware's USB stack and protocol link (fuzz_usb_request).
+foreach(lib kinelog_common kinelog_host kinelog_fwapp)
     target_compile_options(${lib} PRIVATE ${KINELOG_FUZZ_FLAGS})
 endforeach()
 
@@ -16,7 +17,7 @@ file(GLOB KINELOG_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuz
 foreach(src ${KINELOG_FUZZ_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE kinelog_host kinelog_warnings)
+    target_link_libraries(${name} PRIVATE kinelog_host kinelog_fwapp kinelog_warnings)
     target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined
                                            -fno-sanitize-recover=undefined)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -26,3 +26,9 @@ cmake --build --preset fuzz -j "$jobs" --target fuzz_log_decoder
 mkdir -p build-fuzz/corpus/log_decoder
 build-fuzz/bin/fuzz_log_decoder -max_total_time=60 -max_len=65536 -rss_limit_mb=2048 \
     -print_final_stats=1 build-fuzz/corpus/log_decoder
+
+echo "== fuzz: USB request parser of the firmware, bounded (fuzz preset, clang + libFuzzer)"
+cmake --build --preset fuzz -j "$jobs" --target fuzz_usb_request
+mkdir -p build-fuzz/corpus/usb_request
+build-fuzz/bin/fuzz_usb_request -max_total_time=60 -max_len=4096 -timeout=10 -rss_limit_mb=2048 \
+    -print_final_stats=1 build-fuzz/corpus/usb_request

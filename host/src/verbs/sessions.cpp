@@ -1,5 +1,5 @@
-// kinelog sessions IMAGE: lists the sessions of a flash image or dump, and every damaged
-// sector and page.
+// kinelog sessions: lists the sessions of a flash image or dump (IMAGE), with every
+// damaged sector and page, or, without IMAGE, the sessions on an attached logger.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -8,6 +8,7 @@
 #include "kinelog/host/input_error.hpp"
 #include "kinelog/host/log_decoder.hpp"
 #include "kinelog/host/log_export.hpp"
+#include "kinelog/host/usb_cli.hpp"
 #include "verb.hpp"
 
 namespace {
@@ -15,12 +16,15 @@ namespace {
 int run_sessions(int argc, char** argv) {
     CLI::App app{"List the sessions in a flash image or dump of the logger (start time, "
                  "duration, frames, gaps, truncation, integrity), then every damaged sector "
-                 "and page. Everything intact is decoded, whatever the damage.",
+                 "and page. Everything intact is decoded, whatever the damage. Without IMAGE, "
+                 "list the sessions on an attached logger (id, start, samples, bytes, offset).",
                  "kinelog sessions"};
     std::string image;
+    std::string device;
     bool check = false;
-    app.add_option("IMAGE", image, "flash image or dump (raw bytes of the chip, any size in whole 4 KiB sectors)")
-        ->required();
+    app.add_option("IMAGE", image, "flash image or dump (raw bytes of the chip, any size in whole 4 KiB sectors); "
+                                   "without it, the attached logger is asked");
+    app.add_option("--device", device, kinelog::host::kDeviceOptionHelp);
     app.add_flag("--check", check,
                  "exit with status 1 if any sector or page is damaged or any session lacks frames");
     try {
@@ -28,6 +32,7 @@ int run_sessions(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return app.exit(e) == 0 ? 0 : 2;
     }
+    if (image.empty()) return kinelog::host::print_device_sessions(device);
     try {
         const kinelog::host::DecodedLog log = kinelog::host::decode_log_file(image);
         kinelog::host::print_sessions(std::cout, log, image);
@@ -45,4 +50,4 @@ int run_sessions(int argc, char** argv) {
 
 }  // namespace
 
-KINELOG_VERB("sessions", "list the sessions in a flash image, with damage sector by sector", run_sessions);
+KINELOG_VERB("sessions", "list the sessions in a flash image, or on an attached logger", run_sessions);

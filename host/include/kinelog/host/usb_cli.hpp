@@ -19,6 +19,10 @@ extern const char* const kDeviceOptionHelp;
 int run_with_device(const char* verb, const std::string& selector,
                     const std::function<int(UsbTransport&, DeviceClient&)>& body);
 
+/// The device form of `kinelog sessions`: the session table of the logger `selector`
+/// names, on stdout. Returns the exit status.
+int print_device_sessions(const std::string& selector);
+
 /// "2026-12-13 14:59:01.250 UTC"
 std::string format_unix_ms(std::int64_t unix_ms);
 

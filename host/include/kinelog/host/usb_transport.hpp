@@ -61,7 +61,7 @@ std::vector<DeviceListing> list_devices(UsbContext& context);
 
 /// Bulk IN transfers kept in flight, and the size of each (a whole response frame,
 /// rounded up to full packets so a frame never overflows one).
-inline constexpr int kInTransfersInFlight = 8;
+inline constexpr int kInTransfersInFlight = 32;
 inline constexpr std::size_t kInTransferSize = 4160;
 
 class UsbTransport {
