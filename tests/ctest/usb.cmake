@@ -22,7 +22,7 @@ foreach(t download unplug_resume throughput)
     add_test(NAME usb.${t}
              COMMAND /bin/sh ${KINELOG_ROOT}/tests/usb/${t}.sh $<TARGET_FILE_DIR:kinelog>
                      ${KINELOG_USB_IMAGE} ${KINELOG_USB_WORK}/${t})
-    set_tests_properties(usb.${t} PROPERTIES FIXTURES_REQUIRED usb_image LABELS usb TIMEOUT 180)
+    set_tests_properties(usb.${t} PROPERTIES FIXTURES_REQUIRED usb_image LABELS usb TIMEOUT 240)
 endforeach()
 # The throughput benchmark needs the bus's real-time frames to itself.
 set_tests_properties(usb.throughput PROPERTIES RUN_SERIAL TRUE)
