@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <unistd.h>
 #include <fstream>
 #include <sstream>
 
@@ -19,7 +20,7 @@ struct ProgramRun {
 };
 
 ProgramRun run_program(const std::string& args) {
-    const fs::path out = fs::temp_directory_path() / "kinelog-gen-cli.txt";
+    const fs::path out = fs::temp_directory_path() / ("kinelog-gen-cli-" + std::to_string(::getpid()) + ".txt");
     const std::string cmd = args + " > " + out.string() + " 2>&1";
     const int rc = std::system(cmd.c_str());
     ProgramRun r;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <unistd.h>
 #include <fstream>
 
 #include "kinelog/host/calibration.hpp"
@@ -22,7 +23,8 @@ std::vector<CalibrationInput> inputs_of(const SessionGenerator& gen) {
     for (auto& nc : gen.calibration_captures()) {
         // Through the CSV files, as `kinelog calibrate` reads them.
         const auto path = (std::filesystem::temp_directory_path() /
-                           ("kinelog-gen-" + std::to_string(gen.config().seed) + "-" + nc.name + ".csv"))
+                           ("kinelog-gen-" + std::to_string(::getpid()) + "-" + std::to_string(gen.config().seed) +
+                            "-" + nc.name + ".csv"))
                               .string();
         write_capture_csv(path, nc.capture);
         out.push_back(read_calibration_input(path));
@@ -136,7 +138,7 @@ TEST(Calibration, CaptureMetadataIsChecked) {
     auto& c = caps[5].capture;  // a rotation capture
     ASSERT_EQ(*c.metadata.find("calibration.pose"), "rotation");
     auto write_and_read = [&](const Capture& cap) {
-        const auto path = (std::filesystem::temp_directory_path() / "kinelog-gen-meta.csv").string();
+        const auto path = (std::filesystem::temp_directory_path() / ("kinelog-gen-meta-" + std::to_string(::getpid()) + ".csv")).string();
         write_capture_csv(path, cap);
         try {
             (void)read_calibration_input(path);
@@ -157,12 +159,12 @@ TEST(Calibration, CaptureMetadataIsChecked) {
     Capture walk;  // no calibration metadata at all
     walk.push_back({0.0, {}});
     walk.push_back({0.01, {}});
-    EXPECT_NE(write_and_read(walk).find("kinelog-gen-meta.csv: not a calibration capture"), std::string::npos);
+    EXPECT_NE(write_and_read(walk).find(".csv: not a calibration capture"), std::string::npos);
 }
 
 TEST(CalibrationFile, RoundTripsExactly) {
     const auto r = fit_calibration(inputs_of(SessionGenerator(GeneratorConfig{})), {});
-    const auto path = (std::filesystem::temp_directory_path() / "kinelog-gen-cal.json").string();
+    const auto path = (std::filesystem::temp_directory_path() / ("kinelog-gen-cal-" + std::to_string(::getpid()) + ".json")).string();
     save_calibration(path, r.calibration);
     const Calibration back = load_calibration(path);
     for (std::size_t c = 0; c < kCaptureChannels; ++c) {
