@@ -7,12 +7,16 @@ add_test(NAME sim.synth_capture
          COMMAND kinelog-sim synth --seconds 600 --seed 4 --out ${KINELOG_SIM_TEST_DIR}/synth600.csv)
 set_tests_properties(sim.synth_capture PROPERTIES FIXTURES_SETUP sim_capture LABELS "sim")
 
-add_test(NAME sim.record_24h_under_60s
-         COMMAND kinelog-sim record --capture ${KINELOG_SIM_TEST_DIR}/synth600.csv
-                 --flash ${KINELOG_SIM_TEST_DIR}/day.img --loop --duration 86400)
-set_tests_properties(sim.record_24h_under_60s PROPERTIES
-    FIXTURES_REQUIRED sim_capture TIMEOUT 60 LABELS "sim;benchmark"
-    PASS_REGULAR_EXPRESSION "86400\\.0 s virtual in [0-9.]+ s.*frames logged 86[0-9][0-9][0-9][0-9][0-9], faults 0")
+# A speed figure of the optimised build only: under the sanitizers the same run is many
+# times slower and says nothing about the product.
+if(NOT KINELOG_SANITIZE)
+    add_test(NAME sim.record_24h_under_60s
+             COMMAND kinelog-sim record --capture ${KINELOG_SIM_TEST_DIR}/synth600.csv
+                     --flash ${KINELOG_SIM_TEST_DIR}/day.img --loop --duration 86400)
+    set_tests_properties(sim.record_24h_under_60s PROPERTIES
+        FIXTURES_REQUIRED sim_capture TIMEOUT 60 LABELS "sim;benchmark"
+        PASS_REGULAR_EXPRESSION "86400\\.0 s virtual in [0-9.]+ s.*frames logged 86[0-9][0-9][0-9][0-9][0-9], faults 0")
+endif()
 
 add_test(NAME sim.record_rejects_unknown_chip
          COMMAND kinelog-sim record --capture ${KINELOG_SIM_TEST_DIR}/synth600.csv
