@@ -5,6 +5,7 @@
 
 #include "kinelog/host/input_error.hpp"
 #include "kinelog/host/usb_cli.hpp"
+#include "usage_exit.hpp"
 #include "verb.hpp"
 
 namespace {
@@ -28,7 +29,7 @@ int run_config(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return kinelog::cli::usage_exit(app, e);
     }
     return kinelog::host::run_with_device("config", device, [&](auto&, auto& client) {
         using namespace kinelog::protocol;

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "kinelog/host/usb_cli.hpp"
+#include "usage_exit.hpp"
 #include "verb.hpp"
 
 namespace {
@@ -15,7 +16,7 @@ int run_devices(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return kinelog::cli::usage_exit(app, e);
     }
     try {
         kinelog::host::UsbContext context;

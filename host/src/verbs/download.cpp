@@ -4,6 +4,7 @@
 
 #include "kinelog/host/download.hpp"
 #include "kinelog/host/usb_cli.hpp"
+#include "usage_exit.hpp"
 #include "verb.hpp"
 
 namespace {
@@ -31,7 +32,7 @@ int run_download(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return kinelog::cli::usage_exit(app, e);
     }
     o.directory = directory;
     if (!image.empty()) o.image = image;

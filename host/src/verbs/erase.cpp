@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "kinelog/host/usb_cli.hpp"
+#include "usage_exit.hpp"
 #include "verb.hpp"
 
 namespace {
@@ -23,7 +24,7 @@ int run_erase(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return kinelog::cli::usage_exit(app, e);
     }
     if (!all && up_to < 0) {
         std::fprintf(stderr, "kinelog erase: say what to erase: --all or --up-to ID\n");

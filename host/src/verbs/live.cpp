@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "kinelog/host/usb_cli.hpp"
+#include "usage_exit.hpp"
 #include "verb.hpp"
 
 namespace {
@@ -18,7 +19,7 @@ int run_live(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return kinelog::cli::usage_exit(app, e);
     }
     if (!(seconds > 0 && seconds < 86400)) {
         std::fprintf(stderr, "kinelog live: --seconds must be in (0, 86400)\n");

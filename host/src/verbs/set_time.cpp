@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "kinelog/host/usb_cli.hpp"
+#include "usage_exit.hpp"
 #include "verb.hpp"
 
 namespace {
@@ -18,7 +19,7 @@ int run_set_time(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return kinelog::cli::usage_exit(app, e);
     }
     return kinelog::host::run_with_device("set-time", device, [&](auto&, auto& client) {
         std::int64_t t = unix_ms;

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "kinelog/host/usb_cli.hpp"
+#include "usage_exit.hpp"
 #include "verb.hpp"
 
 namespace {
@@ -15,7 +16,7 @@ int run_start_stop(int argc, char** argv, bool start) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        return kinelog::cli::usage_exit(app, e);
     }
     return kinelog::host::run_with_device(start ? "start" : "stop", device, [&](auto&, auto& client) {
         if (start) client.start_recording();
