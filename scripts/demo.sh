@@ -3,8 +3,8 @@
 # subject's strips are calibrated with the paper's +-1 g poses and gyro rotations; the
 # subject stands quietly, then walks the paper's five treadmill speeds while the simulated
 # KL-1 logger records each trial as a session (a button press starts and one stops each);
-# the sessions are downloaded over the emulated USB bus with `kinelog download`, become
-# session directories, are calibrated, turned into kinematics by the method of Mayagoitia
+# the sessions are downloaded over the emulated USB bus with `kinelog download` into one
+# session directory each, are calibrated, turned into kinematics by the method of Mayagoitia
 # et al. (2002) and compared with the simulator's truth as the paper compared with its
 # optical system (Table 2: RMS, % of peak-to-peak, CMC); one HTML report holds it all.
 #
@@ -26,7 +26,7 @@ cmake --build --preset default -j "$(nproc)" >/dev/null
 bin=build/bin
 
 rm -rf "$out"
-mkdir -p "$out/trials" "$out/download" "$out/sessions"
+mkdir -p "$out/trials" "$out/sessions"
 echo "== 1. calibration: +-1 g poses per strip, a static gyro capture, 90 and 180 deg rotations"
 "$bin/kinelog-sim" calibration-captures -d "$out/calibration" --seed "$seed" >/dev/null
 "$bin/kinelog" calibrate "$out"/calibration/*.csv -o "$out/calibration.json"
@@ -48,8 +48,8 @@ for speed in "${speeds[@]}"; do
 done
 
 echo "== 3. download over the emulated USB bus (kinelog-sim attach runs kinelog download against it)"
-"$bin/kinelog-sim" attach --image "$image" -- "$bin/kinelog" download -o "$out/download"
-"$bin/kinelog" unpack "$out"/download/session-*.klog -o "$out/sessions"
+# `kinelog download` makes one session directory per session (session.klog, session.json).
+"$bin/kinelog-sim" attach --image "$image" -- "$bin/kinelog" download -o "$out/sessions"
 mapfile -t sessions < <(ls -d "$out"/sessions/session-* | sort -t- -k2 -n)
 if [ "${#sessions[@]}" -ne "${#speeds[@]}" ]; then
     echo "demo: expected ${#speeds[@]} sessions, downloaded ${#sessions[@]}" >&2

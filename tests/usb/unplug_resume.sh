@@ -19,17 +19,17 @@ fi
 cat cut.err
 grep -q "disconnected" cut.err
 grep -q "run the same download again to resume" cut.err
-test -f out/session-3.klog.part
-test ! -f out/session-3.klog
-kept=$(wc -c < out/session-3.klog.part)
+test -f out/session-3/session.klog.part
+test ! -f out/session-3/session.klog
+kept=$(wc -c < out/session-3/session.klog.part)
 echo "partial file kept: $kept of $bytes bytes"
 test "$kept" -gt 0
 test "$kept" -lt "$bytes"
 # What was kept is exactly the start of the session.
-head -c "$kept" want-3 | cmp - out/session-3.klog.part
+head -c "$kept" want-3 | cmp - out/session-3/session.klog.part
 "$bin/kinelog-sim" attach --image "$image" -- "$bin/kinelog" download -o out --session 3 2> resume.err
 cat resume.err
 grep -q "resuming at byte $kept" resume.err
-cmp out/session-3.klog want-3
-test ! -f out/session-3.klog.part
+cmp out/session-3/session.klog want-3
+test ! -f out/session-3/session.klog.part
 echo "unplug_resume: resumed at $kept and finished bit-identical ($bytes bytes)"

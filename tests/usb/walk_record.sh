@@ -16,7 +16,7 @@ rm -rf "$work" && mkdir -p "$work" && cd "$work"
            '$bin/kinelog' sessions && '$bin/kinelog' download -o out" > attach.out 2> attach.err ||
     { cat attach.out attach.err; exit 1; }
 cat attach.out
-test -f out/session-1.klog && test -f out/session-2.klog
+test -f out/session-1/session.klog && test -f out/session-2/session.klog
 # The device's own list, against the image: offsets and lengths of each session.
 "$bin/kinelog" sessions flash.img > image-sessions.txt
 cat image-sessions.txt
@@ -28,9 +28,9 @@ for s in 1 2; do
     test -n "$offset" && test -n "$bytes"
     # Raw bytes: the file is the flash's sectors of the session.
     sh "$here/session_bytes.sh" flash.img "$offset" "$bytes" > "want-$s"
-    cmp "out/session-$s.klog" "want-$s"
+    cmp "out/session-$s/session.klog" "want-$s"
     # Samples: the file decodes as the image does, frame for frame.
-    "$bin/kinelog" export --counts -s "$s" -o got-$s.csv "out/session-$s.klog"
+    "$bin/kinelog" export --counts -s "$s" -o got-$s.csv "out/session-$s/session.klog"
     "$bin/kinelog" export --counts -s "$s" -o image-$s.csv flash.img
     cmp "got-$s.csv" "image-$s.csv"
     frames=$(grep -c '^[0-9]' "got-$s.csv")

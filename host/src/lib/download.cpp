@@ -6,6 +6,7 @@
 #include <set>
 
 #include "kinelog/host/input_error.hpp"
+#include "kinelog/host/session_dir.hpp"
 #include "kinelog/logfmt.hpp"
 
 namespace kinelog::host {
@@ -78,7 +79,9 @@ void check_partial(const fs::path& part, const Job& job, std::uint64_t have) {
                              " (remove it, or download into another directory)");
 }
 
-void fetch(DeviceClient& client, const Job& job, std::uint32_t log_size, const DownloadOptions& o,
+/// Returns true when the file was fetched now (in whole or finishing a partial file),
+/// false when a complete file was already there.
+bool fetch(DeviceClient& client, const Job& job, std::uint32_t log_size, const DownloadOptions& o,
            DownloadSummary& summary) {
     fs::path part = job.path;
     part += ".part";
@@ -90,7 +93,7 @@ void fetch(DeviceClient& client, const Job& job, std::uint32_t log_size, const D
                     std::fprintf(stderr, "%s: %s is already complete, skipped\n", job.label.c_str(),
                                  job.path.string().c_str());
                 ++summary.files_skipped;
-                return;
+                return false;
             }
             throw InputError(job.path.string(), 0, 0,
                              "exists with " + std::to_string(size) + " bytes, the logger has " +
@@ -145,12 +148,13 @@ void fetch(DeviceClient& client, const Job& job, std::uint32_t log_size, const D
     progress.finish();
     summary.bytes += progress.fetched();
     ++summary.files_written;
+    return true;
 }
 
 }  // namespace
 
-fs::path session_file(const fs::path& directory, std::uint32_t id) {
-    return directory / ("session-" + std::to_string(id) + ".klog");
+fs::path session_directory(const fs::path& directory, std::uint32_t id) {
+    return directory / ("session-" + std::to_string(id));
 }
 
 DownloadSummary download(DeviceClient& client, const DownloadOptions& o) {
@@ -165,19 +169,31 @@ DownloadSummary download(DeviceClient& client, const DownloadOptions& o) {
         std::set<std::uint32_t> wanted(o.sessions.begin(), o.sessions.end());
         for (const auto& s : sessions) {
             if (!wanted.empty() && !wanted.count(s.id)) continue;
-            jobs.push_back({"session " + std::to_string(s.id), session_file(o.directory, s.id),
-                            s.log_offset, s.length, s.id});
+            jobs.push_back({"session " + std::to_string(s.id),
+                            session_directory(o.directory, s.id) / session_files::data, s.log_offset,
+                            s.length, s.id});
             wanted.erase(s.id);
         }
         if (!wanted.empty())
             throw InputError("no session " + std::to_string(*wanted.begin()) +
                              " on the logger (see `kinelog sessions`)");
         if (jobs.empty() && o.progress) std::fprintf(stderr, "the logger holds no sessions\n");
-        fs::create_directories(o.directory);
+        for (const Job& job : jobs) fs::create_directories(job.path.parent_path());
     }
     DownloadSummary summary;
     const auto start = Clock::now();
-    for (const Job& job : jobs) fetch(client, job, id.flash_size, o, summary);
+    const std::string source = std::string("logger ") + id.serial.data();
+    for (const Job& job : jobs) {
+        const bool fetched = fetch(client, job, id.flash_size, o, summary);
+        if (!job.session_id) continue;
+        // The directory's metadata comes from the data just fetched; a complete directory's
+        // session.json is kept, since a user may have edited its geometry or subject.
+        const fs::path dir = job.path.parent_path();
+        DownloadedSession d{dir, {}, fetched};
+        if (fetched || !is_session_directory(dir)) d.metadata = describe_session_directory(dir, source, job.session_id);
+        else d.metadata = SessionDirectory(dir).metadata();
+        summary.sessions.push_back(std::move(d));
+    }
     summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return summary;
 }

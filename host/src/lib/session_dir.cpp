@@ -1,6 +1,7 @@
 #include "kinelog/host/session_dir.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -209,6 +210,27 @@ SessionMetadata write_session_directory(const fs::path& dir, std::span<const std
                     std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
     write_text_file(dir / session_files::metadata, session_metadata_json(m));
     return m;
+}
+
+SessionMetadata describe_session_directory(const fs::path& dir, const std::string& source,
+                                           std::optional<std::uint32_t> id) {
+    const fs::path data = dir / session_files::data;
+    const std::vector<std::uint8_t> bytes = read_bytes(data);
+    const DecodedLog log = decode_log(bytes);
+    if (log.sessions.empty()) throw InputError(data.string(), 0, 0, "holds no session");
+    const DecodedSession& s = pick_session(log, id, data.string());
+    const SessionMetadata m = metadata_of(s, source);
+    write_text_file(dir / session_files::metadata, session_metadata_json(m));
+    return m;
+}
+
+std::string session_directory_line(const fs::path& dir, const SessionMetadata& m) {
+    char line[160];
+    std::snprintf(line, sizeof line, ": session %u, %u frames at %g Hz (%.1f s), subject '", m.session_id,
+                  m.frames, m.sample_rate_hz, m.duration_s);
+    std::string out = dir.string() + line + m.subject + "', leg " + m.leg + ", start " + m.start_utc;
+    if (m.truncated) out += ", TRUNCATED (" + m.end_reason + ")";
+    return out;
 }
 
 bool is_session_directory(const fs::path& path) {

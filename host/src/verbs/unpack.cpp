@@ -58,10 +58,7 @@ int run_unpack(int argc, char** argv) {
                 const fs::path dir = fs::path(out) / ("session-" + std::to_string(s.id));
                 const SessionMetadata m = write_session_directory(dir, bytes, input, s.id);
                 made.insert(s.id);
-                std::printf("%s: session %u, %u frames at %g Hz (%.1f s), subject '%s', leg %s, start %s%s\n",
-                            dir.string().c_str(), m.session_id, m.frames, m.sample_rate_hz, m.duration_s,
-                            m.subject.c_str(), m.leg.c_str(), m.start_utc.c_str(),
-                            (m.truncated ? ", TRUNCATED (" + m.end_reason + ")" : std::string()).c_str());
+                std::printf("%s\n", session_directory_line(dir, m).c_str());
             }
         }
         for (std::uint32_t id : only)

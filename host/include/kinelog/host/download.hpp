@@ -1,4 +1,4 @@
-// Downloading sessions (or the whole log image) from a logger into files: every chunk
+// Downloading sessions (or the whole log image) from a logger into session directories: every chunk
 // CRC-checked by the protocol before it is written, partial files kept as FILE.part and
 // resumed from their length, finished files never overwritten without being asked.
 #pragma once
@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kinelog/host/device_client.hpp"
+#include "kinelog/host/session_dir.hpp"
 
 namespace kinelog::host {
 
@@ -22,16 +23,24 @@ struct DownloadOptions {
     bool progress = true;  // progress lines on stderr
 };
 
+struct DownloadedSession {
+    std::filesystem::path directory;  // DIRECTORY/session-ID (docs/formats.md, "Session directory")
+    SessionMetadata metadata;
+    bool fetched = false;             // false: it was complete already
+};
+
 struct DownloadSummary {
     std::uint64_t bytes = 0;      // fetched in this run (not counting resumed parts)
     double seconds = 0;
     std::size_t files_written = 0;
     std::size_t files_skipped = 0;  // already complete
     std::size_t files_resumed = 0;
+    std::vector<DownloadedSession> sessions;  // in download order (not for --image)
 };
 
-/// The file a session downloads into: DIRECTORY/session-ID.klog.
-std::filesystem::path session_file(const std::filesystem::path& directory, std::uint32_t id);
+/// The session directory a session downloads into: DIRECTORY/session-ID, holding
+/// session.klog (the raw sectors, CRC-checked chunk by chunk) and session.json.
+std::filesystem::path session_directory(const std::filesystem::path& directory, std::uint32_t id);
 
 /// Throws DeviceGone (partial data kept), DeviceError, ProtocolError or InputError.
 DownloadSummary download(DeviceClient& client, const DownloadOptions& options);

@@ -82,6 +82,15 @@ SessionMetadata write_session_directory(const std::filesystem::path& dir,
                                         const std::string& source,
                                         std::optional<std::uint32_t> id = std::nullopt);
 
+/// Writes DIR/session.json from the session in DIR/session.klog, which is left as it is
+/// (what `kinelog download` fetched into the directory). Throws InputError.
+SessionMetadata describe_session_directory(const std::filesystem::path& dir, const std::string& source,
+                                           std::optional<std::uint32_t> id = std::nullopt);
+
+/// One line telling what a session directory holds: path, id, frames, rate, duration,
+/// subject, leg, start and truncation (what `unpack` and `download` print per directory).
+std::string session_directory_line(const std::filesystem::path& dir, const SessionMetadata& m);
+
 /// True if `path` is a directory holding session.json.
 bool is_session_directory(const std::filesystem::path& path);
 
