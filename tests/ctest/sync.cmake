@@ -34,3 +34,19 @@ add_test(NAME sync.bench_rejects_a_scenario_without_download
          COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/no_download.bench)
 set_tests_properties(sync.bench_rejects_a_scenario_without_download PROPERTIES LABELS "sim;sync"
     PASS_REGULAR_EXPRESSION "no 'download' step")
+
+# One scenario file, both modes. The real-bench mode drives its pins through libgpiod
+# (host/gpio_trigger.hpp, as on a bench) into an emulated gpiochip wired to the simulated
+# logger, and downloads with `kinelog download` over the emulated USB bus.
+add_test(NAME sync.bench_live_scenario_simulated
+         COMMAND kinelog-sim bench ${KINELOG_SCENARIOS}/live_session.bench)
+set_tests_properties(sync.bench_live_scenario_simulated PROPERTIES LABELS "sim;sync" TIMEOUT 60
+    PASS_REGULAR_EXPRESSION "PASS sync-edges 32.*5 checks, 0 failed \\(simulated logger\\)")
+file(MAKE_DIRECTORY ${KINELOG_SYNC_TEST_DIR}/real-mode)
+add_test(NAME sync.bench_live_scenario_real_mode_on_the_wired_simulator
+         COMMAND kinelog-sim attach --gpiochip gpiochip0 --
+                 $<TARGET_FILE:kinelog-sim> bench --real --chip gpiochip0 --kinelog $<TARGET_FILE:kinelog>
+                 --work-dir ${KINELOG_SYNC_TEST_DIR}/real-mode ${KINELOG_SCENARIOS}/live_session.bench)
+set_tests_properties(sync.bench_live_scenario_real_mode_on_the_wired_simulator PROPERTIES
+    LABELS "sim;sync;usb" TIMEOUT 120
+    PASS_REGULAR_EXPRESSION "PASS sync-timing 5000.0 us: session 1: 16 of 16 pulses shared.*5 checks, 0 failed \\(real logger\\)")

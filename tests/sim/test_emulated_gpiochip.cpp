@@ -63,8 +63,8 @@ void expect_sent_matches_seen(bool active_low) {
         worst = std::max(worst, d);
     }
     // Through the preload and the handler's thread a set call takes microseconds on an
-    // idle host and milliseconds on a loaded one; the code's margins are 0.1 periods.
-    EXPECT_LT(worst, 0.05 * sent.period_s);
+    // idle host and milliseconds on a loaded one; the code's margins (0.1 periods) are the bound.
+    EXPECT_LT(worst, 0.1 * sent.period_s);
     kinelog::host::AlignOptions few;
     few.min_shared = 10;
     const auto a = kinelog::host::align_sync(got, sent, few, "chip", "sent");
@@ -72,8 +72,8 @@ void expect_sent_matches_seen(bool active_low) {
     // Both sides use this host's CLOCK_MONOTONIC: over the train the fitted relation is
     // the identity within the call latency (its offset at clock 0 is an extrapolation).
     const double mid = 0.5 * (got.edges.front().time_s + got.edges.back().time_s);
-    EXPECT_NEAR(a.to_reference(mid), mid, 0.05 * sent.period_s);
-    EXPECT_LT(a.residual_max_s, 0.05 * sent.period_s);
+    EXPECT_NEAR(a.to_reference(mid), mid, 0.1 * sent.period_s);
+    EXPECT_LT(a.residual_max_s, 0.1 * sent.period_s);
     // Between requests the lines are released (libgpiod closed the handle).
     EXPECT_GT(chip.served(), 3u);
 }

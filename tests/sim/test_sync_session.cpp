@@ -257,3 +257,84 @@ TEST(SyncInput, RealBenchDrivesItsLinesThroughRealLibgpiod) {
     EXPECT_TRUE(by_line[3][0].level);
     EXPECT_FALSE(by_line[3][1].level);
 }
+
+namespace {
+
+// The changes `kinelog-sim attach --gpio-log` wrote for one line: virtual seconds, level.
+std::vector<std::pair<double, bool>> wired_changes(const std::string& path, const std::string& line) {
+    std::vector<std::pair<double, bool>> out;
+    FILE* f = std::fopen(path.c_str(), "r");
+    if (f == nullptr) return out;
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, f)) {
+        if (buf[0] == '#' || std::string(buf).rfind("time_s", 0) == 0) continue;
+        const std::string row(buf);
+        const auto a = row.find(','), b = row.rfind(',');
+        if (a == std::string::npos || b == a) continue;
+        if (row.substr(a + 1, b - a - 1) != line) continue;
+        out.push_back({std::stod(row.substr(0, a)), row[b + 1] == '1'});
+    }
+    std::fclose(f);
+    return out;
+}
+
+}  // namespace
+
+TEST(SyncInput, LiveTriggerThroughLibgpiodIntoTheLoggerOnUsbAndDownloaded) {
+    // The whole route of a lab's sync: `kinelog trigger` (real libgpiod) drives the bench
+    // line of an emulated gpiochip wired to the simulated logger, which records while the
+    // train runs (started and stopped over USB); `kinelog download` fetches the session
+    // over the emulated USB bus; its SYNC events are checked against the line's changes.
+    const std::string bin = KINELOG_BIN_DIR;
+    const std::filesystem::path work =
+        std::filesystem::temp_directory_path() / ("kinelog_live_sync_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(work);
+    std::filesystem::create_directories(work);
+    const std::string w = work.string();
+    std::string log;
+    // 4 Hz: the shortest pulse (50 ms) keeps the code's margins on a loaded host.
+    const std::string inner = bin + "/kinelog start && " + bin +
+                              "/kinelog trigger --chip gpiochip0 --line KL1_SYNC --rate 4 --duration 4 -o " + w +
+                              "/sent.csv && " + bin + "/kinelog stop && " + bin + "/kinelog download -q -o " + w +
+                              "/sessions";
+    ASSERT_EQ(run(bin + "/kinelog-sim attach --gpiochip gpiochip0 --gpio-log " + w + "/lines.csv -- sh -c '" +
+                      inner + "'",
+                  &log),
+              0)
+        << log;
+    const std::string dir = w + "/sessions/session-1";
+    ASSERT_EQ(run(bin + "/kinelog export " + dir + " --sync -o " + w + "/session_sync.csv", &log), 0) << log;
+    const host::SyncEdges got = host::read_sync_edges_csv(w + "/session_sync.csv");
+    const auto line = wired_changes(w + "/lines.csv", "KL1_SYNC");
+    const host::SyncEdges sent = host::read_sync_edges_csv(w + "/sent.csv");
+    ASSERT_EQ(sent.edges.size(), 32u);
+    ASSERT_EQ(line.size(), sent.edges.size());
+    ASSERT_EQ(got.edges.size(), line.size());
+    // The session's clock starts at its first frame: one offset between the two clocks,
+    // estimated from all edges; then every edge within the capture's resolution.
+    double offset = 0.0;
+    for (std::size_t i = 0; i < line.size(); ++i) offset += got.edges[i].time_s - line[i].first;
+    offset /= static_cast<double>(line.size());
+    double worst_us = 0.0;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+        EXPECT_EQ(got.edges[i].active, line[i].second) << i;
+        worst_us = std::max(worst_us, std::fabs(got.edges[i].time_s - line[i].first - offset) * 1e6);
+    }
+    std::printf("live sync: %zu edges sent by kinelog trigger, %zu on the wired line, %zu in the downloaded "
+                "session; worst |session - line - offset| %.3f us (documented resolution 1 us)\n",
+                sent.edges.size(), line.size(), got.edges.size(), worst_us);
+    EXPECT_LT(worst_us, 1.0);
+    // Against what the trigger says it sent (read after each set call): `kinelog align`.
+    ASSERT_EQ(run(bin + "/kinelog align " + w + "/session_sync.csv " + w + "/sent.csv --min-shared 10", &log), 0)
+        << log;
+    std::printf("align downloaded session vs sent:\n%s", log.c_str());
+    std::filesystem::remove_all(work);
+}
+
+TEST(SyncInput, AttachRefusesABadGpioChipName) {
+    std::string log;
+    EXPECT_EQ(run(std::string(KINELOG_BIN_DIR) + "/kinelog-sim attach --gpiochip /dev/x -- true", &log), 2) << log;
+    EXPECT_NE(log.find("a device name such as gpiochip0"), std::string::npos) << log;
+    EXPECT_EQ(run(std::string(KINELOG_BIN_DIR) + "/kinelog-sim attach --gpio-log x.csv -- true", &log), 2) << log;
+    EXPECT_NE(log.find("--gpio-log needs --gpiochip"), std::string::npos) << log;
+}

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <ostream>
@@ -15,6 +16,7 @@
 
 #include "kinelog/host/gpio_trigger.hpp"
 #include "kinelog/host/input_error.hpp"
+#include "kinelog/host/session_dir.hpp"
 #include "kinelog/host/session_sync.hpp"
 #include "kinelog/sim/simulation.hpp"
 #include "kinelog/sim/synthetic_capture.hpp"
@@ -157,19 +159,27 @@ public:
         return host::send_sync_train(o);
     }
     host::DecodedLog download() override {
-        // VBUS switched on: the logger stops recording and enumerates; the whole log
-        // area comes over USB through the same verb a user runs.
+        // VBUS switched on: the logger stops recording and enumerates; its sessions
+        // come over USB through the same verb a user runs, one session directory each.
         host::OutputLine vbus(c_.chip, c_.vbus_line, false, "kinelog-bench");
         vbus.set(true);
         sleep_s(c_.usb_settle_s);
-        const std::string image = c_.work_dir + "/bench-download.img";
-        const std::string command = shell_quote(c_.kinelog) + " download -q --overwrite --image " + shell_quote(image);
+        const std::filesystem::path into = std::filesystem::path(c_.work_dir) / "bench-download";
+        std::error_code ec;
+        std::filesystem::remove_all(into, ec);  // a previous run's sessions are not this log's
+        const std::string command = shell_quote(c_.kinelog) + " download -q -o " + shell_quote(into.string());
         const int rc = std::system(command.c_str());
         vbus.set(false);
         if (!WIFEXITED(rc) || WEXITSTATUS(rc) != 0)
             throw InputError("download failed: `" + command + "` exited with status " +
                              std::to_string(WIFEXITED(rc) ? WEXITSTATUS(rc) : -1));
-        return host::decode_log_file(image);
+        // The log as its sessions, oldest first (session ids grow with the log).
+        host::DecodedLog log;
+        for (const auto& e : std::filesystem::directory_iterator(into, ec))
+            if (host::is_session_directory(e.path())) log.sessions.push_back(host::SessionDirectory(e.path()).decode());
+        std::sort(log.sessions.begin(), log.sessions.end(),
+                  [](const host::DecodedSession& a, const host::DecodedSession& b) { return a.id < b.id; });
+        return log;
     }
 
 private:

@@ -1,5 +1,7 @@
 #include "kinelog/sim/emulated_gpiochip.hpp"
 
+#include <dirent.h>
+
 #include <fcntl.h>
 #include <linux/gpio.h>
 #include <sys/wait.h>
@@ -18,6 +20,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+
+#include "kinelog/sim/umockdev_bridge.hpp"
 
 namespace kinelog::sim {
 
@@ -56,7 +60,8 @@ struct EmulatedGpioChip::State {
     const void* serving = nullptr;       // the connection whose ioctl is being served
     std::vector<GpioLineChange> changes;
     std::function<void(const GpioLineChange&)> on_change;
-    std::atomic<pid_t> client{0};
+    std::atomic<pid_t> client{0};  // kAnyClient: whoever holds the node
+    static constexpr pid_t kAnyClient = -1;
     std::atomic<unsigned> served{0};
 
     // The client's descriptor of the chip node (what GET_LINEHANDLE hands back).
@@ -67,8 +72,38 @@ struct EmulatedGpioChip::State {
     }
     int client_chip_fd(int& count) const {
         count = 0;
-        const pid_t pid = client.load();
+        pid_t pid = client.load();
+        if (pid == kAnyClient) pid = sole_holder();
         if (pid <= 0) return -1;
+        return chip_fd_of(pid, count);
+    }
+
+    /// The one process other than this one with a descriptor of the node; 0 if none or
+    /// several (then no request can be answered unambiguously).
+    pid_t sole_holder() const {
+        pid_t found = 0;
+        DIR* proc = opendir("/proc");
+        if (proc == nullptr) return 0;
+        while (dirent* e = readdir(proc)) {
+            char* end = nullptr;
+            const long pid = std::strtol(e->d_name, &end, 10);
+            if (end == e->d_name || *end != '\0' || pid <= 0 || pid == getpid()) continue;
+            int n = 0;
+            if (chip_fd_of(static_cast<pid_t>(pid), n) < 0) continue;
+            if (found != 0) {
+                found = 0;
+                std::fprintf(stderr, "emulated %s: more than one process holds it open; one client at a time\n",
+                             chip_name.c_str());
+                break;
+            }
+            found = static_cast<pid_t>(pid);
+        }
+        closedir(proc);
+        return found;
+    }
+
+    int chip_fd_of(pid_t pid, int& count) const {
+        count = 0;
         std::error_code ec;
         const std::filesystem::path fds = "/proc/" + std::to_string(pid) + "/fd";
         int found = -1;
@@ -98,6 +133,24 @@ struct EmulatedGpioChip::State {
         return found;
     }
 
+    // A call on a new connection while the last one's lines are held: if the client now
+    // holds only this connection's descriptor, the old one was closed (libgpiod released
+    // the line) and its vanishing is merely not yet dispatched; release it now, as the
+    // kernel would have at the close, before the line's state is reported or requested.
+    // The caller holds `mutex`.
+    void release_if_stale() {
+        if (handle_lines.empty() || serving == handle_owner) return;
+        int open = 0;
+        (void)client_chip_fd(open);
+        if (open != 1) return;
+        for (unsigned o : handle_lines) {
+            lines[o].requested = false;
+            lines[o].output = false;
+        }
+        handle_lines.clear();
+        handle_owner = nullptr;
+    }
+
     // Answers one request; returns errno (0: success), fills `result`.
     int serve(unsigned long request, UMockdevIoctlData* arg, int& result) {
         GError* err = nullptr;
@@ -121,6 +174,7 @@ struct EmulatedGpioChip::State {
                 gpioline_info info{};
                 std::memcpy(&info, d->data, sizeof info);
                 std::lock_guard lock(mutex);
+                release_if_stale();
                 if (info.line_offset >= lines.size()) {
                     g_object_unref(d);
                     return EINVAL;
@@ -149,27 +203,13 @@ struct EmulatedGpioChip::State {
                 gpiohandle_request req{};
                 std::memcpy(&req, d->data, sizeof req);
                 std::lock_guard lock(mutex);
+                release_if_stale();
                 int e = 0;
                 if (req.lines == 0 || req.lines > GPIOHANDLES_MAX) e = EINVAL;
                 for (unsigned i = 0; e == 0 && i < req.lines; ++i) {
                     if (req.lineoffsets[i] >= lines.size()) e = EINVAL;
                     else if (lines[req.lineoffsets[i]].requested ||
                              !lines[req.lineoffsets[i]].spec.used_by.empty()) e = EBUSY;
-                }
-                // A request on a new connection while the last one's lines are held: if
-                // the client now holds only this connection's descriptor, the old one was
-                // closed (libgpiod released the line) and its vanishing is merely not yet
-                // dispatched; release it now, as the kernel would have at the close.
-                if (e == 0 && !handle_lines.empty() && serving != handle_owner) {
-                    int open = 0;
-                    (void)client_chip_fd(open);
-                    if (open == 1) {
-                        for (unsigned o : handle_lines) {
-                            lines[o].requested = false;
-                            lines[o].output = false;
-                        }
-                        handle_lines.clear();
-                    }
                 }
                 if (e == 0 && !handle_lines.empty()) e = EBUSY;  // one request per client
                 const int fd = e == 0 ? client_chip_fd() : -1;
@@ -240,6 +280,8 @@ struct EmulatedGpioChip::State {
         return handle_owner == nullptr || handle_owner == connection;
     }
 
+    void create(UMockdevTestbed* bed, std::string name, std::string chip_label, std::vector<GpioLineSpec> specs);
+
     void release_all() {
         std::lock_guard lock(mutex);
         for (unsigned o : handle_lines) {
@@ -277,18 +319,32 @@ void client_vanished(UMockdevIoctlBase*, UMockdevIoctlClient* client, gpointer u
 EmulatedGpioChip::EmulatedGpioChip(std::string chip_name, std::string label,
                                    std::vector<GpioLineSpec> lines)
     : state_(std::make_unique<State>()) {
-    State& s = *state_;
-    s.chip_name = std::move(chip_name);
-    s.label = std::move(label);
-    for (auto& l : lines) {
+    state_->create(umockdev_testbed_new(), std::move(chip_name), std::move(label), std::move(lines));
+}
+
+EmulatedGpioChip::EmulatedGpioChip(UmockdevBridge& bus_testbed, std::string chip_name, std::string label,
+                                   std::vector<GpioLineSpec> lines)
+    : state_(std::make_unique<State>()) {
+    // A reference of our own: the testbed outlives whichever of bridge and chip goes first.
+    state_->create(UMOCKDEV_TESTBED(g_object_ref(bus_testbed.testbed())), std::move(chip_name),
+                   std::move(label), std::move(lines));
+}
+
+void EmulatedGpioChip::State::create(UMockdevTestbed* bed, std::string name, std::string chip_label,
+                                     std::vector<GpioLineSpec> specs) {
+    State& s = *this;
+    s.chip_name = std::move(name);
+    s.label = std::move(chip_label);
+    for (auto& l : specs) {
         State::Line line;
         line.spec = std::move(l);
         s.lines.push_back(std::move(line));
     }
-    s.testbed = umockdev_testbed_new();
-    gchar* root = umockdev_testbed_get_root_dir(s.testbed);
-    s.root = root;
-    g_free(root);
+    s.testbed = bed;
+    if (s.testbed == nullptr) throw std::runtime_error("umockdev: cannot create a testbed");
+    gchar* root_dir = umockdev_testbed_get_root_dir(s.testbed);
+    s.root = root_dir;
+    g_free(root_dir);
     s.node = s.root + "/dev/" + s.chip_name;
     const std::string record = "P: /devices/platform/kinelog-gpio-sim/" + s.chip_name + "\n" +
                                "N: " + s.chip_name + "\n" +
@@ -317,6 +373,7 @@ EmulatedGpioChip::~EmulatedGpioChip() {
 
 std::string EmulatedGpioChip::root_dir() const { return state_->root; }
 void EmulatedGpioChip::set_client(pid_t pid) { state_->client = pid; }
+void EmulatedGpioChip::any_client() { state_->client = State::kAnyClient; }
 void EmulatedGpioChip::on_change(std::function<void(const GpioLineChange&)> f) {
     std::lock_guard lock(state_->mutex);
     state_->on_change = std::move(f);

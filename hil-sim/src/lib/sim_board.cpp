@@ -107,6 +107,13 @@ void SimBoard::schedule_button_press(std::uint64_t at_us, std::uint32_t hold_ms)
                      [](const Edge& a, const Edge& b) { return a.at_us < b.at_us; });
 }
 
+void SimBoard::schedule_button_edge(std::uint64_t at_us, bool pressed) {
+    const Edge e{at_us, pressed};
+    auto at = std::upper_bound(scheduled_edges_.begin(), scheduled_edges_.end(), e,
+                               [](const Edge& a, const Edge& b) { return a.at_us < b.at_us; });
+    scheduled_edges_.insert(at, e);
+}
+
 void SimBoard::schedule_sync_level(std::uint64_t at_ns, bool level) {
     const SyncChange change{at_ns, level};
     auto at = std::upper_bound(scheduled_sync_.begin(), scheduled_sync_.end(), change,

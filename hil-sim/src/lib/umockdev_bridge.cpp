@@ -308,6 +308,8 @@ std::string UmockdevBridge::root_dir() const {
     return s;
 }
 
+UMockdevTestbed* UmockdevBridge::testbed() const { return impl_->testbed; }
+
 void UmockdevBridge::remove_device() {
     if (impl_->removed) return;
     impl_->removed = true;

@@ -10,12 +10,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "kinelog/host/capture_csv.hpp"
 #include "kinelog/host/input_error.hpp"
+#include "kinelog/sim/logger_gpio.hpp"
 #include "kinelog/sim/umockdev_bridge.hpp"
 #include "kinelog/sim/usb_bus.hpp"
 #include "kinelog/sim/usb_logger.hpp"
@@ -34,6 +36,13 @@ int run_attach(int argc, char** argv) {
         "so the unmodified libusb in it sees the logger at bus 1, address 2. Without a\n"
         "COMMAND the logger stays attached until interrupted, and the UMOCKDEV_DIR to use\n"
         "with `umockdev-wrapper` from another shell is printed.\n"
+        "With --gpiochip NAME the same testbed also holds an emulated gpiochip /dev/NAME\n"
+        "whose lines are wired to the logger as a HIL bench wires a real one (docs/bench.md):\n"
+        "KL1_SYNC (offset 0) drives the SYNC input, KL1_BUTTON (1) the button (low =\n"
+        "pressed); KL1_VBUS_EN (2) exists but is not connected (the cable stays in), and\n"
+        "there is no KL1_NRST. So `kinelog-sim bench --real` runs in COMMAND, and\n"
+        "`kinelog trigger --chip NAME --line KL1_SYNC` in COMMAND sends sync pulses into\n"
+        "the recording through the real libgpiod (one line user at a time).\n"
         "Exit status: COMMAND's, or 1 if the logger could not be attached.",
         "kinelog-sim attach"};
     std::string image;
@@ -44,6 +53,8 @@ int run_attach(int argc, char** argv) {
     std::string capture_path;
     std::vector<double> presses;
     std::vector<std::string> command;
+    std::string gpiochip;
+    std::string gpio_log;
     app.add_option("--image", image,
                    "flash image the logger boots with (exactly the chip's size; the boot "
                    "recovers the log from it); without it the chip starts erased");
@@ -63,6 +74,12 @@ int run_attach(int argc, char** argv) {
     app.add_flag("--write-back", write_back,
                  "save the flash to --image when COMMAND ends (keeps erases and recordings; "
                  "the image is created if missing)");
+    app.add_option("--gpiochip", gpiochip,
+                   "also plug an emulated gpiochip of this name (e.g. gpiochip0) wired to the "
+                   "logger's SYNC input and button (see above); default: none");
+    app.add_option("--gpio-log", gpio_log,
+                   "with --gpiochip: write every change of its lines when COMMAND ends, as CSV "
+                   "time_s,line,level on the logger's virtual clock (seconds from plugging in)");
     app.add_flag("--stats", stats, "print bus statistics (frames, packets, bytes) at the end");
     // COMMAND is everything after the first `--`, split off before parsing: CLI11 lets a
     // repeatable option just before `--` eat the separator, and COMMAND's own options
@@ -81,6 +98,15 @@ int run_attach(int argc, char** argv) {
         app.parse(own_argc, argv);
     } catch (const CLI::ParseError& e) {
         return kinelog::cli::usage_exit(app, e);
+    }
+    if (!gpio_log.empty() && gpiochip.empty()) {
+        std::fprintf(stderr, "kinelog-sim attach: --gpio-log needs --gpiochip\n");
+        return 2;
+    }
+    if (!gpiochip.empty() && (gpiochip.find('/') != std::string::npos || gpiochip.size() > 31)) {
+        std::fprintf(stderr, "kinelog-sim attach: --gpiochip %s: a device name such as gpiochip0\n",
+                     gpiochip.c_str());
+        return 2;
     }
     if (!stray.empty()) {
         std::fprintf(stderr, "kinelog-sim attach: put the command after --\n");
@@ -120,8 +146,11 @@ int run_attach(int argc, char** argv) {
         kinelog::sim::BusOptions options;
         options.unplug_after_in_bytes = unplug_after;
         kinelog::sim::UsbBus bus(logger, options);
+        std::optional<kinelog::sim::LoggerGpioWiring> wiring;
+        if (!gpiochip.empty()) wiring.emplace(logger, bus);  // its step hook before the bus runs
         bus.start();
         kinelog::sim::UmockdevBridge bridge(bus);
+        if (wiring) wiring->plug_chip(bridge, gpiochip);
 
         int status = 0;
         if (command.empty()) {
@@ -158,6 +187,7 @@ int run_attach(int argc, char** argv) {
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
         }
         bus.stop();
+        if (wiring && !gpio_log.empty()) wiring->write_changes_csv(gpio_log);
         if (stats) {
             const kinelog::sim::BusStats s = bus.stats();
             std::fprintf(stderr,

@@ -48,7 +48,7 @@ int run_download(int argc, char** argv) {
                         d.fetched ? "" : " (already complete)");
         const double rate = s.seconds > 0 ? static_cast<double>(s.bytes) / s.seconds : 0.0;
         std::printf("downloaded %llu bytes in %.2f s: %.3f MB/s (%.1f %% of the 1.216 MB/s "
-                    "full-speed bulk ceiling); %zu session(s) written, %zu resumed, %zu already "
+                    "full-speed bulk ceiling); %zu file(s) written, %zu resumed, %zu already "
                     "complete\n",
                     static_cast<unsigned long long>(s.bytes), s.seconds, rate / 1e6,
                     rate / 1.216e6 * 100.0, s.files_written, s.files_resumed, s.files_skipped);

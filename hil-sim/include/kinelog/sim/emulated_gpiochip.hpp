@@ -6,8 +6,9 @@
 // umockdev passes memory, not descriptors, between handler and client; so the handler
 // answers with a descriptor the client already holds and umockdev already routes to
 // this handler: the client's own descriptor of the chip node, found in
-// /proc/<client pid>/fd. Hence the client's pid must be given (set_client), and one
-// client holds at most one line request at a time.
+// /proc/<client pid>/fd. Hence the client's pid must be given (set_client), or, for a
+// chip shared with the simulated logger's bus (any_client), the client is whichever one
+// process has the node open; one client holds at most one line request at a time.
 #pragma once
 
 #include <sys/types.h>
@@ -20,6 +21,8 @@
 #include <vector>
 
 namespace kinelog::sim {
+
+class UmockdevBridge;
 
 struct GpioLineSpec {
     std::string name;
@@ -38,6 +41,10 @@ public:
     /// Creates the testbed (sets UMOCKDEV_DIR in this process's environment) and the chip
     /// node /dev/<chip_name>.
     EmulatedGpioChip(std::string chip_name, std::string label, std::vector<GpioLineSpec> lines);
+    /// The chip node in the testbed of the simulated logger's USB bus, so that one client
+    /// (UMOCKDEV_DIR) sees both the logger on USB and the chip.
+    EmulatedGpioChip(UmockdevBridge& bus_testbed, std::string chip_name, std::string label,
+                     std::vector<GpioLineSpec> lines);
     ~EmulatedGpioChip();
     EmulatedGpioChip(const EmulatedGpioChip&) = delete;
     EmulatedGpioChip& operator=(const EmulatedGpioChip&) = delete;
@@ -46,6 +53,10 @@ public:
     std::string root_dir() const;
     /// The process whose line requests are answered (see above).
     void set_client(pid_t pid);
+    /// Answers whichever single process has the chip node open (a client started by
+    /// someone else, e.g. a shell under `kinelog-sim attach`); a request while two or
+    /// more processes hold it open is refused with EBUSY.
+    void any_client();
     /// Called (on the handler's thread) for every level change of a requested output.
     void on_change(std::function<void(const GpioLineChange&)> f);
 

@@ -59,6 +59,9 @@ public:
     // --- simulation ------------------------------------------------------------------
     /// A press of `hold_ms` starting at `at_us`, with a few bounce edges at both ends.
     void schedule_button_press(std::uint64_t at_us, std::uint32_t hold_ms = 200);
+    /// One clean edge of the button node at `at_us` (pressed: pulled low), as a GPIO
+    /// line driving the node gives it (no bounce). Edges in the past are taken as now.
+    void schedule_button_edge(std::uint64_t at_us, bool pressed);
     /// The SYNC pin goes to `level` at virtual time `at_ns` (a level equal to the pin's
     /// level then is no edge). Any order; edges in the past are taken as now.
     void schedule_sync_level(std::uint64_t at_ns, bool level);

@@ -11,6 +11,8 @@
 
 #include "kinelog/sim/usb_bus.hpp"
 
+struct _UMockdevTestbed;  // umockdev.h's UMockdevTestbed
+
 namespace kinelog::sim {
 
 inline constexpr const char* kEmulatedDevnode = "/dev/bus/usb/001/002";
@@ -26,6 +28,9 @@ public:
 
     /// The testbed's root (the value of UMOCKDEV_DIR for client processes).
     std::string root_dir() const;
+    /// The testbed, so that other emulated devices (a gpiochip) share the client's
+    /// UMOCKDEV_DIR with the logger.
+    _UMockdevTestbed* testbed() const;
     /// Removes the device from the testbed's sysfs (after the bus was unplugged).
     void remove_device();
 

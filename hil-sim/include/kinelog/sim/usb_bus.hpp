@@ -89,6 +89,11 @@ public:
     bool unplugged() const { return unplugged_.load(); }
     bool has_completed_after_unplug();
     BusStats stats();
+    /// The logger's virtual time (ns) at a CLOCK_MONOTONIC instant (ns): the bus runs
+    /// virtual time at real time from start(), so this is the instant minus start().
+    std::uint64_t virtual_ns_at(std::uint64_t monotonic_ns) const {
+        return monotonic_ns > start_ns_ ? monotonic_ns - start_ns_ : 0;
+    }
 
 private:
     void run();
