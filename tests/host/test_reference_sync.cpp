@@ -1,5 +1,5 @@
 // The reference side of `kinelog align` (host/reference_sync.hpp): sync edges from a CSV
-// sync column and from a C3D analog channel (the real Qualisys file with its first analog
+// sync column, from a C3D analog channel and from C3D event times (the real Qualisys file, its first analog
 // channel carrying a train), thresholded with hysteresis; offset and drift recovered to
 // within 1 ms and 2 ppm through them with a late start and missing pulses; the session's
 // capture resampled onto the reference clock; and the refusals.
@@ -236,4 +236,99 @@ TEST(SessionSync, PeriodEstimatedDespiteMissingPulses) {
     EXPECT_NEAR(estimate_sync_period(s.edges, "x"), kPeriod / (1.0 + kDrift), 1e-7);
     std::vector<sy::Edge> two{{0.0, true}, {0.1, false}, {0.5, true}};
     EXPECT_THROW(estimate_sync_period(two, "x"), InputError);
+}
+
+TEST(ReferenceSync, C3dEventTimesOfARealFileAlign) {
+    // The real Qualisys file with its EVENT group holding the train as a lab's system
+    // stores sync pulses it saw on an event input: one label at each pulse start, another
+    // at each end, times as minutes and seconds (C3D User Guide, EVENT group); a gait
+    // event among them that is not sync.
+    c3d::File f = c3d::read(std::string(KINELOG_SHARED_DATA) + "/c3d/qualisys-gait.c3d");
+    const std::uint32_t pulses = 120;  // 240 events: EVENT dims are bytes (at most 255)
+    std::vector<std::string> labels;
+    std::vector<float> times;
+    auto add = [&](const std::string& label, double t) {
+        labels.push_back(label);
+        const double minutes = std::floor(t / 60.0);
+        times.push_back(static_cast<float>(minutes));
+        times.push_back(static_cast<float>(t - 60.0 * minutes));
+    };
+    for (std::uint32_t k = 0; k < pulses; ++k) {
+        const double start = 2.0 + k * kPeriod;
+        add("SYNC_ON", start);
+        add("SYNC_OFF", start + sy::pulse_width_s(k, kPeriod));
+        if (k == 40) add("Foot Strike", start + 0.01);
+    }
+    if (f.find("EVENT", "USED") == nullptr) {
+        std::int8_t id = 0;
+        for (const auto& g : f.groups) id = std::max(id, g.id);
+        f.groups.push_back({"EVENT", "events", static_cast<std::int8_t>(id + 1), false});
+    }
+    auto set = [&](const std::string& name, c3d::Parameter p) {
+        p.group = "EVENT";
+        p.name = name;
+        if (c3d::Parameter* old = f.find("EVENT", name)) *old = std::move(p);
+        else f.parameters.push_back(std::move(p));
+    };
+    c3d::Parameter used;
+    used.type = 2;
+    used.ints = {static_cast<std::int16_t>(labels.size())};
+    set("USED", used);
+    c3d::Parameter lab;
+    lab.type = -1;
+    lab.dims = {16, static_cast<std::uint8_t>(labels.size())};
+    for (const std::string& l : labels) {
+        std::string padded = l;
+        padded.resize(16, ' ');
+        lab.bytes.insert(lab.bytes.end(), padded.begin(), padded.end());
+    }
+    set("LABELS", lab);
+    c3d::Parameter tim;
+    tim.type = 4;
+    tim.dims = {2, static_cast<std::uint8_t>(labels.size())};
+    tim.floats = times;
+    set("TIMES", tim);
+    const std::string path = temp_path("events.c3d");
+    c3d::write(path, f, c3d::Processor::intel, true);
+
+    ReferenceSyncSource src;
+    src.event_start = "sync_on";  // labels match without regard to case
+    src.event_end = "SYNC_OFF";
+    const SyncEdges ref = read_reference_sync(path, src);
+    ASSERT_EQ(ref.edges.size(), 2u * pulses);
+    EXPECT_NEAR(ref.period_s, kPeriod, 1e-4);
+    const SyncEdges session = session_edges(pulses);
+    const SyncAlignment a = align_sync(session, ref, AlignOptions{}, "session", path);
+    expect_recovered(a);
+
+    // Through the program, as a user runs it.
+    const std::string session_csv = temp_path("session_sync.csv");
+    write_sync_edges_csv(session_csv, session);
+    const std::string bin = KINELOG_BIN_DIR;
+    const std::string out = temp_path("align.json");
+    ASSERT_EQ(std::system((bin + "/kinelog align " + session_csv + " " + path +
+                           " --ref-events SYNC_ON,SYNC_OFF --json > " + out)
+                              .c_str()),
+              0);
+    std::ifstream in(out);
+    const std::string json((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto figure = [&](const std::string& key) {
+        const auto at = json.find("\"" + key + "\": ");
+        return at == std::string::npos ? std::nan("") : std::stod(json.substr(at + key.size() + 4));
+    };
+    EXPECT_NEAR(figure("offset_s"), kOffset, 1e-3) << json;
+    EXPECT_NEAR(figure("drift_ppm"), kDrift * 1e6, 2.0) << json;
+    // Labels that are not there: the error names them.
+    src.event_start = "TRIGGER_ON";
+    src.event_end = "TRIGGER_OFF";
+    try {
+        (void)read_reference_sync(path, src);
+        ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("no events labelled 'TRIGGER_ON' or 'TRIGGER_OFF'"), std::string::npos)
+            << e.what();
+    }
+    std::filesystem::remove(path);
+    std::filesystem::remove(session_csv);
+    std::filesystem::remove(out);
 }
