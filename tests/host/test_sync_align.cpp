@@ -246,3 +246,49 @@ TEST(SyncAlignCli, CompareUsesSyncWhenBothSidesHaveIt) {
     EXPECT_EQ(j.at("alignment_reason"), "no sync events for the reference (--ref-sync)");
     for (const auto& p : {rk, ek, rs, es}) std::filesystem::remove(p);
 }
+
+TEST(SyncAlign, TheProgramRefusesBadTrainsWithTheReasonAndStatus1) {
+    // What a user gets from `kinelog align` for each kind of bad train: status 1 and a
+    // message naming the file and the rule broken; nothing written.
+    Scenario all;
+    all.drop_fraction = 0.0;
+    const SyncEdges ref = make(all).first;
+    const SyncEdges ses = make(Scenario{}).second;
+    const std::string bin = KINELOG_BIN_DIR;
+    const std::string ref_csv = temp_path("bad_ref.csv");
+    write_sync_edges_csv(ref_csv, ref);
+    struct Case {
+        const char* name;
+        SyncEdges session;
+        const char* says;
+    };
+    std::vector<Case> cases;
+    SyncEdges inverted = ses;
+    for (auto& e : inverted.edges) e.active = !e.active;
+    cases.push_back({"inverted", inverted, "inverted active level"});
+    SyncEdges garbled = ses;
+    // One pulse 0.3 periods wide: neither code width (0.2, 0.4), within no margin.
+    garbled.edges[41].time_s = garbled.edges[40].time_s + 0.3 * kPeriod;
+    cases.push_back({"garbled", garbled, "fit no place in the code: a garbled train"});
+    SyncEdges few;
+    few.period_s = kPeriod;
+    few.edges.assign(ses.edges.begin(), ses.edges.begin() + 2 * 12);
+    cases.push_back({"ambiguous", few, "which fit 2 places in the code"});
+    Scenario later;
+    later.offset_s = 3.0 + 587 * kPeriod - 0.05;  // starts 13 pulses before the train ends
+    later.drop_fraction = 0.0;
+    cases.push_back({"late", make(later).second, "shares only 13 sync pulses"});
+    for (const Case& c : cases) {
+        const std::string path = temp_path(std::string("bad_") + c.name + ".csv");
+        write_sync_edges_csv(path, c.session);
+        const std::string out = temp_path("aligned.csv");
+        std::string text;
+        EXPECT_EQ(run(bin + "/kinelog align " + path + " " + ref_csv + " -o " + out, text), 1) << c.name << text;
+        EXPECT_NE(text.find(c.says), std::string::npos) << c.name << ": " << text;
+        EXPECT_NE(text.find(path), std::string::npos) << c.name << ": " << text;
+        EXPECT_FALSE(std::filesystem::exists(out)) << c.name;
+        std::printf("%s train: %s", c.name, text.c_str());
+        std::filesystem::remove(path);
+    }
+    std::filesystem::remove(ref_csv);
+}
