@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs the main job end to end on the simulated logger: a simulated
-# subject's strips are calibrated with the paper's +-1 g poses and gyro rotations; the
-# subject stands quietly, then walks the paper's five treadmill speeds while the simulated
-# KL-1 logger records each trial as a session (a button press starts and one stops each);
-# the sessions are downloaded over the emulated USB bus with `kinelog download` into one
-# session directory each, are calibrated, turned into kinematics by the method of Mayagoitia
+# Sets up, builds and runs the main job end to end on the simulated logger: the simulated
+# KL-1 logger records the paper's +-1 g poses and gyro rotations of a subject's strips, one
+# short session each; the subject stands quietly, then walks the paper's five treadmill
+# speeds, each trial a session (a button press starts and one stops each); the sessions
+# are downloaded over the emulated USB bus with `kinelog download` into one session
+# directory each; the pose sessions give the calibration (`kinelog calibrate`), and the
+# walking sessions are turned into kinematics by the method of Mayagoitia
 # et al. (2002) and compared with the simulator's truth as the paper compared with its
 # optical system (Table 2: RMS, % of peak-to-peak, CMC); one HTML report holds it all.
 #
@@ -27,47 +28,68 @@ bin=build/bin
 
 rm -rf "$out"
 mkdir -p "$out/trials" "$out/sessions"
-echo "== 1. calibration: +-1 g poses per strip, a static gyro capture, 90 and 180 deg rotations"
+echo "== 1. calibration poses, each recorded on the logger as a short session between two presses"
+echo "   (+-1 g per strip, the strips still, 90 and 180 deg rotations about the gyro axis)"
+image="$out/logger-flash.img"
 "$bin/kinelog-sim" calibration-captures -d "$out/calibration" --seed "$seed" >/dev/null
-"$bin/kinelog" calibrate "$out"/calibration/*.csv -o "$out/calibration.json"
+recorded=0
+poses=()   # what `kinelog calibrate` is told of each pose session: DIR=STRIP:POSE[:DEG]
+record() { # record CAPTURE from a press 0.2 s in to a press 0.2 s before its end
+    local end cont=()
+    end=$(awk -F, '/^[0-9]/ { t = $1 } END { printf "%.2f", t - 0.2 }' "$1")
+    [ "$recorded" = 0 ] || cont=(--continue)
+    "$bin/kinelog-sim" record --capture "$1" --flash "$image" "${cont[@]}" \
+        --subject SIM-07 --leg right --press 0.2 "$end" --quiet
+    recorded=$((recorded + 1))
+}
+meta() { sed -n "s/^# calibration\.$1: //p" "$2"; }
+for capture in "$out"/calibration/*.csv; do
+    record "$capture"
+    deg=$(meta rotation_deg "$capture")
+    poses+=("$out/sessions/session-$recorded=$(meta strip "$capture"):$(meta pose "$capture")${deg:+:$deg}")
+done
+echo "   ${#poses[@]} pose sessions recorded"
 
 echo "== 2. recording: quiet standing, then each speed on the treadmill, one session per trial"
-image="$out/logger-flash.img"
-first=1
+walks=()
 for speed in "${speeds[@]}"; do
     trial="$out/trials/walk-${speed}kmh"
     "$bin/kinelog-sim" walk --speed "$speed" --seed "$seed" --duration 40 --stand "$stand_s" \
         -o "$trial.capture.csv" --truth "$trial.truth.csv" --truth-lowpass 3 >/dev/null
     # The logger records the trial from the press at $press_s to a press 0.5 s before its end.
-    cont=()
-    [ "$first" = 1 ] || cont=(--continue)
-    first=0
-    "$bin/kinelog-sim" record --capture "$trial.capture.csv" --flash "$image" "${cont[@]}" \
+    "$bin/kinelog-sim" record --capture "$trial.capture.csv" --flash "$image" --continue \
         --subject SIM-07 --leg right --press "$press_s" 39.5 --quiet
+    recorded=$((recorded + 1))
+    walks+=("$out/sessions/session-$recorded")
     echo "   $speed km/h: 40 s recorded"
 done
 
 echo "== 3. download over the emulated USB bus (kinelog-sim attach runs kinelog download against it)"
 # `kinelog download` makes one session directory per session (session.klog, session.json).
-"$bin/kinelog-sim" attach --image "$image" -- "$bin/kinelog" download -o "$out/sessions"
-mapfile -t sessions < <(ls -d "$out"/sessions/session-* | sort -t- -k2 -n)
-if [ "${#sessions[@]}" -ne "${#speeds[@]}" ]; then
-    echo "demo: expected ${#speeds[@]} sessions, downloaded ${#sessions[@]}" >&2
+"$bin/kinelog-sim" attach --image "$image" -- "$bin/kinelog" download -q -o "$out/sessions" >/dev/null
+count=$(ls -d "$out"/sessions/session-* | wc -l)
+if [ "$count" -ne "$recorded" ]; then
+    echo "demo: recorded $recorded sessions, downloaded $count" >&2
     exit 1
 fi
+echo "   $count sessions downloaded into $out/sessions"
 
-echo "== 4. per session: the calibration, kinematics, comparison with the truth"
+echo "== 4. calibration from the downloaded pose sessions, into every walking session"
+"$bin/kinelog" calibrate "${poses[@]}" -o "$out/calibration.json" "${walks[@]/#/--into=}" |
+    grep -v '^wrote .*/session-'
+
+echo "== 5. per walking session: kinematics, comparison with the truth"
 summary="$out/summary.txt"
 : > "$summary"
 for i in "${!speeds[@]}"; do
     speed=${speeds[$i]}
-    dir=${sessions[$i]}
+    dir=${walks[$i]}
     # The truth is on the trial's clock; the session's starts at the press.
     awk -F, -v t0="$press_s" 'BEGIN { OFS = "," }
         /^#/ || /^time_s/ { print; next }
         $1 + 1e-9 >= t0 { $1 = sprintf("%.4f", $1 - t0); print }' \
         "$out/trials/walk-${speed}kmh.truth.csv" > "$dir/reference.csv"
-    "$bin/kinelog" kinematics "$dir" -c "$out/calibration.json" --static-window "$static_window_s" 2>/dev/null
+    "$bin/kinelog" kinematics "$dir" --static-window "$static_window_s" 2>/dev/null
     "$bin/kinelog" compare "$dir/reference.csv" "$dir/kinematics.csv" --trim 1 --json -o "$dir/compare.json"
     {
         echo "--- $speed km/h ($(basename "$dir"))"
@@ -76,8 +98,8 @@ for i in "${!speeds[@]}"; do
     } >> "$summary"
 done
 
-echo "== 5. report"
-report=$("$bin/kinelog" report "${sessions[@]}" --speed "${speeds[@]}" --trim 1 -q \
+echo "== 6. report"
+report=$("$bin/kinelog" report "${walks[@]}" --speed "${speeds[@]}" --trim 1 -q \
     --title "kinelog demo: simulated subject, five treadmill speeds" -o "$out/report.html")
 echo
 echo "== summary: sensors against the simulated truth (units rad, rad/s, m/s^2, rad/s^2)"

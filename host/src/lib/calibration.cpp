@@ -1,12 +1,16 @@
 #include "kinelog/host/calibration.hpp"
 
+#include "kinelog/host/session_dir.hpp"
+
 #include <Eigen/Dense>
 #include <cmath>
+#include <optional>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "kinelog/host/input_error.hpp"
+#include "kinelog/host/session_dir.hpp"
 
 namespace kinelog::host {
 
@@ -249,26 +253,111 @@ CalibrationInput read_calibration_input(const std::string& path) {
         throw InputError(path, 0, 0,
                          "metadata 'calibration.strip': '" + *strip + "' (shank, thigh or both)");
     if (in.pose == CalibrationPose::rotation) {
-        for (auto key : {calibration_keys::rotation_deg, calibration_keys::rotation_start,
-                         calibration_keys::rotation_end}) {
-            if (md.find(key) == nullptr)
-                throw InputError(path, 0, 0,
-                                 "rotation capture without metadata '" + std::string(key) + "'");
-        }
+        if (md.find(calibration_keys::rotation_deg) == nullptr)
+            throw InputError(path, 0, 0,
+                             "rotation capture without metadata '" + std::string(calibration_keys::rotation_deg) + "'");
         in.rotation_rad =
             parse_number(*md.find(calibration_keys::rotation_deg), path, calibration_keys::rotation_deg) /
             kDeg;
-        in.rotation_start_s = parse_number(*md.find(calibration_keys::rotation_start), path,
-                                           calibration_keys::rotation_start);
-        in.rotation_end_s = parse_number(*md.find(calibration_keys::rotation_end), path,
-                                         calibration_keys::rotation_end);
-        if (!(in.rotation_end_s > in.rotation_start_s))
-            throw InputError(path, 0, 0, "rotation ends before it starts");
         if (!(std::abs(in.rotation_rad) > 0.0))
             throw InputError(path, 0, 0, "rotation of 0 degrees says nothing about the gyro scale");
+        const std::string* start = md.find(calibration_keys::rotation_start);
+        const std::string* end = md.find(calibration_keys::rotation_end);
+        if ((start == nullptr) != (end == nullptr))
+            throw InputError(path, 0, 0,
+                             "rotation capture with only one of '" + std::string(calibration_keys::rotation_start) +
+                                 "' and '" + std::string(calibration_keys::rotation_end) +
+                                 "' (give both, or neither to find the rotation in the gyro signal)");
+        if (start != nullptr) {
+            in.rotation_start_s = parse_number(*start, path, calibration_keys::rotation_start);
+            in.rotation_end_s = parse_number(*end, path, calibration_keys::rotation_end);
+            if (!(in.rotation_end_s > in.rotation_start_s))
+                throw InputError(path, 0, 0, "rotation ends before it starts");
+        } else if (in.capture.size() >= 10) {
+            find_rotation(in);
+        }
     }
     if (in.capture.size() < 10)
         throw InputError(path, 0, 0, "calibration capture has fewer than 10 samples");
+    return in;
+}
+
+void find_rotation(CalibrationInput& in) {
+    const Capture& cap = in.capture;
+    const double rate = cap.sample_rate_hz();
+    const auto rest_n = static_cast<std::size_t>(std::ceil(kRotationRestS * rate));
+    if (!(rate > 0) || cap.size() < 3 * rest_n)
+        throw InputError(in.name, 0, 0,
+                         "rotation capture too short to find the rotation: it needs " +
+                             std::to_string(kRotationRestS) + " s still at its start and at its end");
+    std::optional<std::size_t> first, last;
+    for (const CaptureChannel g : {CaptureChannel::shank_gyro, CaptureChannel::thigh_gyro}) {
+        if (g == CaptureChannel::shank_gyro ? !in.shank : !in.thigh) continue;
+        const std::vector<double>& v = cap.channel(g);
+        const std::size_t n = v.size();
+        double sum = 0, sum2 = 0;
+        for (std::size_t i = 0; i < rest_n; ++i) {
+            for (const double x : {v[i], v[n - 1 - i]}) {
+                sum += x;
+                sum2 += x * x;
+            }
+        }
+        const double m = sum / double(2 * rest_n);
+        const double sd = std::sqrt(std::max(0.0, sum2 / double(2 * rest_n) - m * m));
+        const double threshold = std::max(6.0 * sd, 0.01);
+        for (std::size_t i = 0; i < n; ++i) {
+            if (std::fabs(v[i] - m) <= threshold) continue;
+            if (!first || i < *first) first = i;
+            if (!last || i > *last) last = i;
+        }
+    }
+    if (!first)
+        throw InputError(in.name, 0, 0,
+                         "no rotation found: the gyro never leaves its rest level by more than 0.01 V "
+                         "(was the strip turned about the gyro axis?)");
+    if (*first < rest_n || *last + rest_n >= cap.size())
+        throw InputError(in.name, 0, 0,
+                         "the strip turns within " + std::to_string(kRotationRestS) +
+                             " s of the capture's start or end: hold it still before and after the rotation");
+    in.rotation_start_s = cap.time_s[*first];
+    in.rotation_end_s = cap.time_s[*last];
+}
+
+CalibrationInput read_calibration_session(const std::string& spec) {
+    const auto eq = spec.rfind('=');
+    if (eq == std::string::npos || eq == 0)
+        throw InputError(spec, 0, 0, "a session directory as calibration capture is DIR=STRIP:POSE[:DEG]");
+    const std::string dir = spec.substr(0, eq);
+    std::vector<std::string> parts;
+    for (std::size_t at = eq + 1;;) {
+        const auto colon = spec.find(':', at);
+        parts.push_back(spec.substr(at, colon == std::string::npos ? std::string::npos : colon - at));
+        if (colon == std::string::npos) break;
+        at = colon + 1;
+    }
+    auto bad = [&](const std::string& what) {
+        return InputError(spec, 0, 0, what + " (expected DIR=STRIP:POSE, or DIR=STRIP:rotation:DEG; STRIP shank, "
+                                             "thigh or both; POSE radial-up, radial-down, tangential-up, "
+                                             "tangential-down, flat)");
+    };
+    if (parts.size() < 2) throw bad("no pose");
+    CalibrationInput in;
+    in.name = dir;
+    if (parts[0] == "shank" || parts[0] == "both") in.shank = true;
+    if (parts[0] == "thigh" || parts[0] == "both") in.thigh = true;
+    if (!in.shank && !in.thigh) throw bad("strip '" + parts[0] + "'");
+    if (!parse_pose(parts[1], in.pose)) throw bad("pose '" + parts[1] + "'");
+    if (in.pose == CalibrationPose::rotation) {
+        if (parts.size() != 3) throw bad("a rotation needs its angle in degrees");
+        in.rotation_rad = parse_number(parts[2], spec, "rotation angle") / kDeg;
+        if (!(std::abs(in.rotation_rad) > 0.0)) throw bad("rotation of 0 degrees");
+    } else if (parts.size() != 2) {
+        throw bad("an angle is only for a rotation");
+    }
+    const SessionDirectory session(dir);
+    in.capture = session.capture();
+    if (in.capture.size() < 10) throw InputError(dir, 0, 0, "calibration capture has fewer than 10 samples");
+    if (in.pose == CalibrationPose::rotation) find_rotation(in);
     return in;
 }
 

@@ -24,14 +24,21 @@ int run(int argc, char** argv) {
         "over the accumulated angle of every static capture (0) and every rotation capture (its "
         "known angle, integrated over its known time plus a margin). Each capture's metadata "
         "names its pose ('calibration.pose', 'calibration.strip', and for rotations "
-        "'calibration.rotation_deg', '_start_s', '_end_s'). Prints each channel's fit and "
+        "'calibration.rotation_deg', optionally '_start_s', '_end_s'). A capture may also be a "
+        "downloaded session directory (each pose recorded on the logger as a short session), "
+        "given as DIR=STRIP:POSE, or DIR=STRIP:rotation:DEG for a rotation (STRIP shank, thigh "
+        "or both). A rotation's window, when not stated, is found in the gyro signal (the strip "
+        "still for 0.5 s before and after). Prints each channel's fit and "
         "residual; refuses, naming channel and pose, an implausible residual, gain or offset "
         "(and then writes nothing). -o may name a session directory (kinelog unpack/download): the "
         "file is then DIR/calibration.json, which `kinelog kinematics`, `report` and `export` use."};
     std::vector<std::string> captures;
     std::string out;
     CalibrationLimits lim;
-    app.add_option("captures", captures, "calibration capture CSV files")->required()->check(CLI::ExistingFile);
+    app.add_option("captures", captures,
+                   "calibration captures: capture CSV files with pose metadata, or session "
+                   "directories with their pose, DIR=STRIP:POSE[:DEG]")
+        ->required();
     std::vector<std::string> into;
     app.add_option("-o,--out", out, "calibration file to write, or a session directory (DIR/calibration.json)")
         ->required();
@@ -72,7 +79,17 @@ int run(int argc, char** argv) {
     }
     try {
         std::vector<CalibrationInput> inputs;
-        for (const auto& c : captures) inputs.push_back(read_calibration_input(c));
+        for (const auto& c : captures) {
+            if (is_session_directory(c))
+                throw InputError(c, 0, 0,
+                                 "a session directory needs its pose: " + c +
+                                     "=STRIP:POSE (e.g. =shank:radial-up, =both:flat, =thigh:rotation:90)");
+            const auto eq = c.rfind('=');
+            if (eq != std::string::npos && is_session_directory(c.substr(0, eq)))
+                inputs.push_back(read_calibration_session(c));
+            else
+                inputs.push_back(read_calibration_input(c));
+        }
         const CalibrationResult r = fit_calibration(inputs, lim);
         Calibration cal = r.calibration;
         cal.created_by = "kinelog calibrate";

@@ -90,8 +90,25 @@ struct CalibrationInput {
 };
 
 /// Reads a capture file and its calibration metadata; throws InputError naming the
-/// file and key when the metadata is missing or malformed.
+/// file and key when the metadata is missing or malformed. A rotation capture without
+/// `calibration.rotation_start_s`/`_end_s` gets its window from find_rotation().
 CalibrationInput read_calibration_input(const std::string& path);
+
+/// A downloaded session directory as a calibration capture, its pose given by `spec`
+/// as on the command line, "DIR=STRIP:POSE" or "DIR=STRIP:rotation:DEG" (STRIP shank,
+/// thigh or both; docs/cli.md): the pose recorded on the logger as a short session. A
+/// rotation's window comes from find_rotation(). Throws InputError naming the spec.
+CalibrationInput read_calibration_session(const std::string& spec);
+
+/// Still time needed at both ends of a rotation capture, for the gyros' rest level.
+inline constexpr double kRotationRestS = 0.5;
+
+/// Where the strip turns in a rotation capture: from the first to the last sample at
+/// which a gyro of the posed strip(s) leaves its rest level (the mean over the first
+/// and last kRotationRestS) by more than six standard deviations of the rest, and at
+/// least 0.01 V (3 deg/s at the nominal gain). Sets rotation_start_s/_end_s; throws
+/// InputError when no turn is found or the capture does not start and end still.
+void find_rotation(CalibrationInput& input);
 
 struct CalibrationLimits {
     double gravity_m_s2 = 9.81;
