@@ -181,7 +181,8 @@ TEST(LogExport, VoltsAreCountsTimesReferenceOverScale) {
     EXPECT_DOUBLE_EQ(c.volts[3][17], frame_for(s.id, 17).counts[3] * 3.3 / 65536.0);
     ASSERT_NE(c.metadata.find("leg"), nullptr);
     EXPECT_EQ(*c.metadata.find("leg"), "left");
-    EXPECT_EQ(*c.metadata.find("shank_r2_m"), "0.28999999165534973");  // the float as stored
+    ASSERT_NE(c.metadata.find("shank.r2_m"), nullptr);
+    EXPECT_EQ(*c.metadata.find("shank.r2_m"), "0.28999999165534973");  // the float as stored
     // The capture CSV reads back with the project's strict reader.
     std::stringstream csv;
     write_capture_csv(csv, c);

@@ -182,16 +182,16 @@ CsvMetadata session_metadata(const DecodedSession& s) {
         m.set("start_utc", format_rtc(s.start.rtc_start_unix_s, s.start.rtc_start_ms));
         std::string v;
         append_number(v, static_cast<double>(s.start.shank_r1_m));
-        m.set("shank_r1_m", v);
+        m.set("shank.r1_m", v);
         v.clear();
         append_number(v, static_cast<double>(s.start.shank_r2_m));
-        m.set("shank_r2_m", v);
+        m.set("shank.r2_m", v);
         v.clear();
         append_number(v, static_cast<double>(s.start.thigh_r1_m));
-        m.set("thigh_r1_m", v);
+        m.set("thigh.r1_m", v);
         v.clear();
         append_number(v, static_cast<double>(s.start.thigh_r2_m));
-        m.set("thigh_r2_m", v);
+        m.set("thigh.r2_m", v);
     }
     if (s.truncated()) m.set("truncated", "yes");
     return m;

@@ -105,14 +105,14 @@ inline constexpr std::uint32_t cr_dbp = bit(8);   // backup-domain write access 
 inline constexpr std::uint32_t cr_vos = bit(14);  // 1: regulator scale 1, needed above 144 MHz
 }  // namespace pwr
 
-// RM0090 §19.4 (independent watchdog registers).
+// RM0090 §21.4 (independent watchdog registers).
 template <class Io>
 struct Iwdg {
     static constexpr std::uint32_t base = 0x4000'3000;
-    using KR = Reg<Io, base + 0x00>;   // §19.4.1 key
-    using PR = Reg<Io, base + 0x04>;   // §19.4.2 prescaler
-    using RLR = Reg<Io, base + 0x08>;  // §19.4.3 reload
-    using SR = Reg<Io, base + 0x0C>;   // §19.4.4 status
+    using KR = Reg<Io, base + 0x00>;   // §21.4.1 key
+    using PR = Reg<Io, base + 0x04>;   // §21.4.2 prescaler
+    using RLR = Reg<Io, base + 0x08>;  // §21.4.3 reload
+    using SR = Reg<Io, base + 0x0C>;   // §21.4.4 status
 };
 
 namespace iwdg {
