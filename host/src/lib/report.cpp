@@ -23,12 +23,6 @@ namespace kinelog::host {
 namespace fs = std::filesystem;
 using Q = KinematicsQuantity;
 
-const PaperTable2Row* paper_row(double speed_kmh) {
-    for (const PaperTable2Row& r : kPaperTable2)
-        if (std::fabs(r.speed_kmh - speed_kmh) < 0.05) return &r;
-    return nullptr;
-}
-
 namespace {
 
 std::string html_escape(const std::string& s) {
@@ -152,14 +146,14 @@ public:
                 const double time = t.reference->time_s[i];
                 if (time < lo || time > hi) continue;
                 r << fmt("%.6f", time - lo);
-                for (Q q : kPaperTable2Quantities) r << ' ', write_value(r, t.reference->column(q)[i]);
+                for (Q q : paper::kTableQuantities) r << ' ', write_value(r, t.reference->column(q)[i]);
                 r << '\n';
             }
             for (std::size_t i = 0; i < t.kinematics.size(); ++i) {
                 const double time = t.kinematics.time_s[i] - c.lag_s;  // onto the reference's clock
                 if (time < lo || time > hi) continue;
                 e << fmt("%.6f", time - lo);
-                for (Q q : kPaperTable2Quantities) e << ' ', write_value(e, t.kinematics.column(q)[i]);
+                for (Q q : paper::kTableQuantities) e << ' ', write_value(e, t.kinematics.column(q)[i]);
                 e << '\n';
             }
         }
@@ -321,31 +315,34 @@ const QuantityComparison* find_row(const Comparison& c, Q q) {
 std::string table2(const std::vector<ReportTrial>& trials) {
     std::ostringstream o;
     o << "<table id=table2>\n<tr><th class=l rowspan=2>trial</th><th rowspan=2>speed (km/h)</th>";
-    for (Q q : kPaperTable2Quantities) o << "<th colspan=4>" << name_of(q) << " (" << unit_of(q) << ")</th>";
+    for (Q q : paper::kTableQuantities) o << "<th colspan=4>" << name_of(q) << " (" << unit_of(q) << ")</th>";
     o << "</tr>\n<tr>";
-    for (std::size_t k = 0; k < kPaperTable2Quantities.size(); ++k)
+    for (std::size_t k = 0; k < paper::kTableQuantities.size(); ++k)
         o << "<th>RMS</th><th>% p2p</th><th>CMC</th><th>paper RMS (CMC)</th>";
     o << "</tr>\n";
     for (const ReportTrial& t : trials) {
         if (!t.comparison) continue;
-        const PaperTable2Row* paper = t.speed_kmh ? paper_row(*t.speed_kmh) : nullptr;
+        const std::optional<paper::Table2Row> published =
+            t.speed_kmh ? paper::table2_at(*t.speed_kmh) : std::nullopt;
         o << "<tr><td class=l>" << html_escape(t.label) << "</td><td>"
           << (t.speed_kmh ? fmt("%.1f", *t.speed_kmh) : std::string("-")) << "</td>";
-        for (std::size_t k = 0; k < kPaperTable2Quantities.size(); ++k) {
-            const QuantityComparison* r = find_row(*t.comparison, kPaperTable2Quantities[k]);
+        for (std::size_t k = 0; k < paper::kTableQuantities.size(); ++k) {
+            const QuantityComparison* r = find_row(*t.comparison, paper::kTableQuantities[k]);
             if (r == nullptr) {
                 o << "<td>-</td><td>-</td><td>-</td><td>-</td>";
                 continue;
             }
             const ComparisonCells cells = comparison_cells(*r);
             std::string cls;
-            if (paper) {
-                const bool meets = r->rms <= paper->rms[k] && r->cmc && *r->cmc >= paper->cmc[k];
+            if (published) {
+                const paper::RmsAndCmc& p = published->values[k];
+                const bool meets = r->rms <= p.rms && r->cmc && *r->cmc >= p.cmc;
                 cls = meets ? " meets" : " misses";
             }
             o << "<td class=\"rms" << cls << "\">" << cells.rms << "</td><td>" << cells.percent << "</td><td class=\"cmc"
               << cls << "\">" << cells.cmc << "</td><td>"
-              << (paper ? fmt("%.4g", paper->rms[k]) + " (" + fmt("%.3f", paper->cmc[k]) + ")" : std::string("-"))
+              << (published ? fmt("%.4g", published->values[k].rms) + " (" + fmt("%.3f", published->values[k].cmc) + ")"
+                     : std::string("-"))
               << "</td>";
         }
         o << "</tr>\n";

@@ -3,7 +3,8 @@
 // paper's values when a reference is given, figures like the paper's Fig. 3 and one figure
 // per session of all kinematics over time. Figures are drawn by gnuplot (Debian's
 // gnuplot-nox, PNG through cairo) and embedded as data: URIs. The comparison is the one
-// of `kinelog compare` (compare_kinematics, comparison_cells), so the numbers are its.
+// of `kinelog compare` (compare_kinematics, comparison_cells), so the numbers are its; the
+// paper's values come from paper_results.hpp, as `kinelog compare --paper` prints them.
 #pragma once
 
 #include <array>
@@ -14,30 +15,10 @@
 
 #include "kinelog/host/compare.hpp"
 #include "kinelog/host/kinematics_csv.hpp"
+#include "kinelog/host/paper_results.hpp"
 #include "kinelog/host/session_dir.hpp"
 
 namespace kinelog::host {
-
-/// One row of the paper's Table 2 (mean over ten subjects): RMS and CMC of the shank
-/// angle (rad), shank angular velocity (rad/s), knee tangential acceleration (m/s^2) and
-/// shank angular acceleration (rad/s^2) at one treadmill speed.
-struct PaperTable2Row {
-    double speed_kmh;
-    std::array<double, 4> rms;
-    std::array<double, 4> cmc;
-};
-inline constexpr std::array<KinematicsQuantity, 4> kPaperTable2Quantities{
-    KinematicsQuantity::shank_angle, KinematicsQuantity::shank_omega, KinematicsQuantity::knee_acc_t,
-    KinematicsQuantity::shank_alpha};
-inline constexpr std::array<PaperTable2Row, 5> kPaperTable2{{
-    {1.4, {0.0478, 0.164, 0.585, 1.58}, {0.984, 0.995, 0.936, 0.987}},
-    {2.1, {0.0235, 0.215, 0.786, 2.32}, {0.998, 0.995, 0.950, 0.986}},
-    {2.7, {0.0295, 0.272, 0.961, 2.90}, {0.996, 0.995, 0.962, 0.989}},
-    {3.6, {0.0333, 0.352, 1.439, 3.83}, {0.995, 0.994, 0.954, 0.988}},
-    {4.6, {0.0238, 0.434, 2.161, 5.34}, {0.999, 0.993, 0.944, 0.986}},
-}};
-/// The paper's row for a speed (within 0.05 km/h), or nullptr.
-const PaperTable2Row* paper_row(double speed_kmh);
 
 /// One trial of the report.
 struct ReportTrial {
