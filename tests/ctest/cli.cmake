@@ -3,3 +3,10 @@ add_test(NAME cli.kinelog.help COMMAND kinelog --help)
 add_test(NAME cli.kinelog.unknown_verb COMMAND kinelog no-such-verb)
 set_tests_properties(cli.kinelog.unknown_verb PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.kinelog-sim.help COMMAND kinelog-sim --help)
+# Every verb's --help explains its inputs, outputs and exit statuses (the rules are in
+# tests/cli/check_verb_help.cmake); the verb list is read from the program's own --help,
+# so a new verb is checked without touching this file.
+add_test(NAME cli.kinelog.verb_help
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:kinelog> -P ${KINELOG_ROOT}/tests/cli/check_verb_help.cmake)
+add_test(NAME cli.kinelog-sim.verb_help
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:kinelog-sim> -P ${KINELOG_ROOT}/tests/cli/check_verb_help.cmake)

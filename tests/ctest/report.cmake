@@ -42,6 +42,3 @@ if(KINELOG_DEBIAN_PYTHON3)
         FIXTURES_REQUIRED report_session)
 endif()
 
-foreach(verb report unpack export)
-    add_test(NAME cli.kinelog.${verb}.help COMMAND kinelog ${verb} --help)
-endforeach()

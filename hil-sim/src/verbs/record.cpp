@@ -32,8 +32,11 @@ std::uint64_t seconds_to_us(double s) { return static_cast<std::uint64_t>(std::l
 int run_record(int argc, char** argv) {
     CLI::App app{
         "Replays a capture CSV through the simulated KL-1 (ADC model, strict NOR flash) "
-        "into a flash image, running the firmware application in virtual time. The image "
-        "is what `kinelog sessions` and `kinelog export` read.",
+        "into a flash image (--flash, plus IMAGE.wear: every sector's erase count), running "
+        "the firmware application in virtual time. The image is what `kinelog sessions`, "
+        "`unpack` and `export` read. Prints on stdout the virtual and wall time, sessions, "
+        "frames, power cuts and flash counters (nothing with --quiet). Exit status 1 also "
+        "when the logger went to its fault state.",
         argv[0]};
     std::string capture_path;
     std::string image_path;

@@ -14,15 +14,15 @@ int run_synth(int argc, char** argv) {
     CLI::App app{
         "Writes a synthetic capture CSV: per channel a 0.95 Hz fundamental and two harmonics "
         "around 1.65 V plus seeded sensor noise. A test signal for the recording path (record, "
-        "export, benchmarks), not a walking model.",
+        "export, benchmarks), not a walking model. Writes only -o; prints nothing on success.",
         argv[0]};
     std::string out;
     double seconds = 600.0;
     double rate_hz = 100.0;
     std::uint64_t seed = 1;
     app.add_option("--out,-o", out, "capture CSV to write")->required();
-    app.add_option("--seconds", seconds, "length")->capture_default_str();
-    app.add_option("--rate", rate_hz, "sample rate in Hz (at least 100)")->capture_default_str();
+    app.add_option("--seconds", seconds, "length of the capture, s (at most 86400)")->capture_default_str();
+    app.add_option("--rate", rate_hz, "sample rate in Hz (100 to 10000)")->capture_default_str();
     app.add_option("--seed", seed, "noise seed")->capture_default_str();
     try {
         app.parse(argc, argv);

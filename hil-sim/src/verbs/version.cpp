@@ -1,13 +1,8 @@
-#include <cstdio>
-
-#include "kinelog/version.hpp"
 #include "verb.hpp"
+#include "version_verb.hpp"
 
 namespace {
-int run_version(int, char**) {
-    std::printf("kinelog-sim %s\n", kinelog::kVersionString);
-    return 0;
-}
+int run_version(int argc, char** argv) { return kinelog::cli::run_version_verb("kinelog-sim", argc, argv); }
 }  // namespace
 
 KINELOG_VERB("version", "print the version of the simulator", run_version);

@@ -36,7 +36,7 @@ struct CommonOptions {
 
 void add_common(CLI::App& app, CommonOptions& o) {
     app.add_option("-o,--out", o.out, "capture CSV to write (volts at the ADC pins)")->required();
-    app.add_option("--truth", o.truth, "kinematics CSV to write with the exact truth");
+    app.add_option("--truth", o.truth, "kinematics CSV to write with the exact truth (default: none)");
     app.add_option("--seed", o.seed,
                    "session seed: the logger's gain and offset errors, the tape errors and the "
                    "noise all follow from it")
@@ -51,7 +51,7 @@ void add_common(CLI::App& app, CommonOptions& o) {
                  "exact signals: nominal front end, no noise, drift, vibration or quantisation, "
                  "tape-measured r1/r2 equal to the true ones");
     app.add_option("--true-calibration", o.true_calibration,
-                   "also write the simulated unit's exact calibration file (JSON)");
+                   "also write the simulated unit's exact calibration file (JSON; default: none)");
     app.add_option("--truth-lowpass", o.truth_lowpass_hz,
                    "low-pass the truth with a 6th-order zero-phase Butterworth at this cut-off "
                    "in Hz, as the paper processed its optical reference (0: exact truth)")
@@ -83,7 +83,9 @@ int run_walk(int argc, char** argv) {
     CLI::App app{"Simulates a treadmill walk at one of the paper's speeds (or any other): standing "
                  "still first (the static period), then a smooth start into steady walking with "
                  "Winter's normative hip and knee curves scaled to the speed (docs/simulation.md). "
-                 "Writes the ten channels as a capture CSV and, with --truth, the exact kinematics."};
+                 "Writes the ten channels as a capture CSV (-o) and, with --truth, the exact kinematics "
+                 "as a kinematics CSV (docs/formats.md); prints nothing on success. The capture's "
+                 "metadata carries the tape-measured geometry, leg and speed."};
     CommonOptions o;
     add_common(app, o);
     kinelog::sim::WalkTiming timing;
@@ -118,8 +120,8 @@ int run_walk(int argc, char** argv) {
 
 int run_standing(int argc, char** argv) {
     CLI::App app{"Simulates quiet standing (a small postural sway about upright) through the same "
-                 "logger model as `walk`; writes a capture CSV and, with --truth, the exact "
-                 "kinematics."};
+                 "logger model as `walk`; writes a capture CSV (-o) and, with --truth, the exact "
+                 "kinematics as a kinematics CSV; prints nothing on success."};
     CommonOptions o;
     o.duration_s = 10.0;
     add_common(app, o);

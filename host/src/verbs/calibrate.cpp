@@ -25,8 +25,8 @@ int run(int argc, char** argv) {
         "known angle, integrated over its known time plus a margin). Each capture's metadata "
         "names its pose ('calibration.pose', 'calibration.strip', and for rotations "
         "'calibration.rotation_deg', '_start_s', '_end_s'). Prints each channel's fit and "
-        "residual; refuses, naming channel and pose, an implausible residual, gain or offset "
-        "(and then writes nothing). -o may name a session directory (kinelog unpack/download): the "
+        "residual on stdout; refuses (exit status 1), naming channel and pose, a missing pose, an "
+        "implausible residual, gain or offset, and then writes nothing. -o may name a session directory (kinelog unpack/download): the "
         "file is then DIR/calibration.json, which `kinelog kinematics`, `report` and `export` use."};
     std::vector<std::string> captures;
     std::string out;

@@ -78,11 +78,11 @@ int run_compare(int argc, char** argv) {
         "per quantity the RMS difference, that RMS in percent of the reference's mean\n"
         "peak-to-peak range per stride (strides found on REF, see --strides-on; the trial's\n"
         "range when there is no complete stride), and Kadaba's coefficient of multiple\n"
-        "correlation (CMC; printed\n"
-        "'undefined' / JSON null when the curves differ more than they vary). EST is first\n"
-        "aligned to REF by the cross-correlation of one quantity (the lag is reported: EST at\n"
-        "t + lag matches REF at t), then both are linearly interpolated to common times.\n"
-        "Only times where both values are known count.",
+        "correlation (CMC; printed 'undefined' / JSON null when the curves differ more than\n"
+        "they vary). EST is first aligned to REF by the cross-correlation of one quantity\n"
+        "(the lag is reported: EST at t + lag matches REF at t), then both are linearly\n"
+        "interpolated to common times. Only times where both values are known count.\n"
+        "Prints the table (or JSON with --json) on stdout, or writes it to -o FILE.",
         argv[0]};
     std::string ref_path, est_path, out_path, align_on, ref_sync_path, est_sync_path, strides_on;
     std::optional<double> paper_speed;

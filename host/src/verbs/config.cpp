@@ -10,9 +10,12 @@
 
 namespace {
 int run_config(int argc, char** argv) {
-    CLI::App app{"Show the logger's configuration, or change the fields given (the others "
-                 "stay). Distances are from the proximal joint centre, in mm. Refused (busy) "
-                 "while recording; invalid values are refused by the logger (bad argument).",
+    CLI::App app{"Prints the attached logger's recording configuration on stdout (rate, ring "
+                 "policy, leg, shank and thigh r1/r2 in mm, subject), one field a line. With any "
+                 "of the options below it first changes those fields in the logger (the others "
+                 "stay) and prints the configuration read back from it. Distances are from the "
+                 "proximal joint centre, in mm. Refused (busy) while recording; invalid values "
+                 "are refused by the logger (bad argument, exit status 1).",
                  "kinelog config"};
     std::string device, ring, leg, subject;
     int rate = -1;

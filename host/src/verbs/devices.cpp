@@ -8,8 +8,8 @@
 
 namespace {
 int run_devices(int argc, char** argv) {
-    CLI::App app{"List the attached kinelog loggers (USB 1209:0001): BUS-ADDRESS, serial "
-                 "number, product. A logger that cannot be opened is listed with the reason "
+    CLI::App app{"Lists the attached kinelog loggers (USB 1209:0001) on stdout, one a line: "
+                 "BUS-ADDRESS, serial number, product. A logger that cannot be opened is listed with the reason "
                  "(and, for a permission error, how to install the udev rule). "
                  "Exit status 1 if none is attached.",
                  "kinelog devices"};

@@ -22,7 +22,7 @@
 namespace {
 
 int run_export(int argc, char** argv) {
-    CLI::App app{"Write one session of a flash image as CSV: a capture in volts at the ADC "
+    CLI::App app{"Writes one session of a flash image as CSV (to stdout unless -o): a capture in volts at the ADC "
                  "pins (default; the format `kinelog kinematics` reads), raw counts, or "
                  "calibrated physical units. A capture must be uniformly sampled: if the "
                  "session has gaps, choose a contiguous run with --from/--to. For researchers: "
@@ -31,7 +31,8 @@ int run_export(int argc, char** argv) {
                  "--mot (OpenSim: time, knee flexion, shank and thigh inclination in degrees); "
                  "docs/formats.md lists their contents. IMAGE may be a session directory "
                  "(kinelog unpack/download): its calibration.json and kinematics.csv are then "
-                 "used, and the output defaults to DIR/session.mat, .c3d or .mot.",
+                 "used, and the output defaults to DIR/session.mat, .c3d or .mot. The file "
+                 "written is named on stderr.",
                  "kinelog export"};
     std::string image, output = "-";
     std::optional<std::uint32_t> session, from, to;
@@ -41,7 +42,9 @@ int run_export(int argc, char** argv) {
     std::string kinematics_path;
     app.add_option("IMAGE", image, "flash image, dump, session file or session directory")->required();
     app.add_option("-s,--session", session, "session id as `kinelog sessions` lists it (default: the newest)");
-    app.add_option("-o,--output", output, "output CSV file, - for standard output (default -)");
+    app.add_option("-o,--output", output,
+                   "output file, - for standard output (default: -; for --mat, --c3d and --mot from a "
+                   "session directory DIR/session.mat, .c3d or .mot)");
     auto* c = app.add_flag("--counts", counts,
                            "raw frame values: frame index and the 11 channels (battery last) as "
                            "16-bit oversampled counts; gaps are allowed");
@@ -52,7 +55,7 @@ int run_export(int argc, char** argv) {
                            "if given, else from the calibration stored with the session");
     auto* m = app.add_flag("--mat", mat, "MATLAB level-5 .mat file (needs -o unless IMAGE is a session directory)");
     auto* d = app.add_flag("--c3d", c3d, "C3D file (needs -o unless IMAGE is a session directory)");
-    auto* t = app.add_flag("--mot", mot, "OpenSim motion file from the kinematics (needs kinematics)");
+    auto* t = app.add_flag("--mot", mot, "OpenSim motion file from the kinematics (needs kinematics; to stdout unless -o or a session directory)");
     std::string calibration_file;
     app.add_option("--calibration", calibration_file,
                    "calibration file (the JSON of `kinelog calibrate`) for --calibrated and for the "
@@ -168,4 +171,4 @@ int run_export(int argc, char** argv) {
 
 }  // namespace
 
-KINELOG_VERB("export", "write a session of a flash image as counts, volts (capture CSV) or calibrated CSV", run_export);
+KINELOG_VERB("export", "write a session as CSV (counts, volts, calibrated, sync edges), .mat, .c3d or .mot", run_export);

@@ -8,8 +8,9 @@
 
 namespace {
 int run_info(int argc, char** argv) {
-    CLI::App app{"Show a logger's identity: firmware, protocol and log format versions, board, "
-                 "flash chip and size, battery, state, clock and configuration.",
+    CLI::App app{"Prints the attached logger's identity on stdout, one field a line: USB "
+                 "device, serial, board, firmware, protocol and log format versions, flash chip "
+                 "and size, battery, state, clock and configuration. Changes nothing.",
                  "kinelog info"};
     std::string device;
     app.add_option("--device", device, kinelog::host::kDeviceOptionHelp);

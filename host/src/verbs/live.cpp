@@ -9,7 +9,8 @@
 namespace {
 int run_live(int argc, char** argv) {
     CLI::App app{"Stream the logger's sample frames (the ten sensor channels as logged: sums "
-                 "of 16 12-bit conversions) for --seconds as CSV on stdout: "
+                 "of 16 12-bit conversions) for --seconds as CSV on stdout (streaming adds "
+                 "nothing to the log): "
                  "index, then the ten channels in board order (shank t1 r1 t2 r2 gyro, "
                  "thigh t1 r1 t2 r2 gyro).",
                  "kinelog live"};

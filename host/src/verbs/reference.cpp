@@ -24,7 +24,8 @@ int run_reference(int argc, char** argv) {
         "Butterworth), segment angles come from marker pairs, velocities and accelerations\n"
         "from central differences. Occlusions up to --max-gap are filled by cubic\n"
         "interpolation; longer ones (and any at the ends) leave the output empty there.\n"
-        "Every gap is reported on stderr and in the output's metadata.",
+        "Every gap is reported on stderr and in the output's metadata. The kinematics CSV\n"
+        "goes to stdout unless -o names a file.",
         argv[0]};
     std::string input, output;
     kinelog::host::ReferenceOptions o;

@@ -15,10 +15,12 @@
 namespace {
 
 int run_sessions(int argc, char** argv) {
-    CLI::App app{"List the sessions in a flash image or dump of the logger (start time, "
-                 "duration, frames, gaps, truncation, integrity), then every damaged sector "
+    CLI::App app{"Lists on stdout the sessions in a flash image or dump of the logger (start "
+                 "time, duration, frames, gaps, truncation, integrity), then every damaged sector "
                  "and page. Everything intact is decoded, whatever the damage. Without IMAGE, "
-                 "list the sessions on an attached logger (id, start, samples, bytes, offset).",
+                 "lists the sessions on an attached logger (id, start, samples, bytes, offset). "
+                 "Reads only; writes no file. Exit status 1 when the image cannot be read (or, "
+                 "with --check, holds damage).",
                  "kinelog sessions"};
     std::string image;
     std::string device;

@@ -15,10 +15,12 @@ constexpr auto kStateWait = std::chrono::seconds(5);
 constexpr auto kStatePoll = std::chrono::milliseconds(20);
 
 int run_start_stop(int argc, char** argv, bool start) {
-    CLI::App app{start ? "Start a recording (refused, busy, while recording or erasing); waits "
-                         "until the logger records, then prints its state."
-                       : "Stop the recording (nothing to do when idle); waits until the session "
-                         "is ended and on the flash, then prints the logger's state.",
+    CLI::App app{start ? "Starts a recording on the attached logger (refused, busy, while recording "
+                         "or erasing); waits (at most 5 s) until the logger records, then prints its "
+                         "state on stdout. Exit status 1 if it did not start (e.g. battery too low)."
+                       : "Stops the attached logger's recording (nothing to do when idle); waits (at "
+                         "most 5 s) until the session is ended and on the flash, then prints the "
+                         "logger's state on stdout. Exit status 1 if it did not stop.",
                  start ? "kinelog start" : "kinelog stop"};
     std::string device;
     app.add_option("--device", device, kinelog::host::kDeviceOptionHelp);

@@ -28,7 +28,8 @@ int run_unpack(int argc, char** argv) {
         "firmware, board id, truncation; docs/formats.md); `kinelog calibrate -o`, `kinematics`, "
         "`report` and `export` take the directory in place of file paths. An existing "
         "directory's calibration and outputs are kept; its data and metadata are rewritten. "
-        "Prints one line per directory.",
+        "Prints one line per directory on stdout (path, id, frames, rate, duration, subject, "
+        "leg, start, TRUNCATED when cut short).",
         "kinelog unpack"};
     std::vector<std::string> inputs;
     std::string out = ".";
