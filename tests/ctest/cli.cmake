@@ -10,3 +10,10 @@ add_test(NAME cli.kinelog.verb_help
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:kinelog> -P ${KINELOG_ROOT}/tests/cli/check_verb_help.cmake)
 add_test(NAME cli.kinelog-sim.verb_help
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:kinelog-sim> -P ${KINELOG_ROOT}/tests/cli/check_verb_help.cmake)
+
+# Progress of kinematics on a long session: a log line per stage, none with -q, and on a
+# terminal (script(1)) rewritten percentages no more often than the rate limit.
+add_test(NAME cli.kinelog.kinematics.progress
+    COMMAND ${KINELOG_ROOT}/tests/cli/kinematics_progress.sh $<TARGET_FILE_DIR:kinelog>
+            ${CMAKE_BINARY_DIR}/test-kinematics-progress)
+set_tests_properties(cli.kinelog.kinematics.progress PROPERTIES TIMEOUT 120)

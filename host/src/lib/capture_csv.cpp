@@ -62,14 +62,17 @@ void CaptureCsvWriter::write(const CaptureFrame& frame) {
     writer_.write(row_);
 }
 
-void write_capture_csv(std::ostream& out, const Capture& capture) {
+void write_capture_csv(std::ostream& out, const Capture& capture, const FrameProgress& on_frames) {
     CaptureCsvWriter writer(out, capture.metadata);
     CaptureFrame frame;
+    constexpr std::size_t kReportEvery = 4096;
     for (std::size_t i = 0; i < capture.size(); ++i) {
+        if (on_frames && i % kReportEvery == 0) on_frames(i, capture.size());
         frame.time_s = capture.time_s[i];
         for (std::size_t c = 0; c < kCaptureChannels; ++c) frame.volts[c] = capture.volts[c][i];
         writer.write(frame);
     }
+    if (on_frames) on_frames(capture.size(), capture.size());
 }
 
 void write_capture_csv(const std::string& path, const Capture& capture) {

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "kinelog/host/input_error.hpp"
+#include "kinelog/host/progress.hpp"
 #include "kinelog/host/session_dir.hpp"
 #include "kinelog/logfmt.hpp"
 
@@ -22,45 +23,6 @@ struct Job {
     std::uint32_t offset = 0;  // in the log area
     std::uint32_t length = 0;  // may wrap past the end of the log area
     std::optional<std::uint32_t> session_id;
-};
-
-class Progress {
-public:
-    Progress(bool enabled, std::string label, std::uint64_t total, std::uint64_t already)
-        : enabled_(enabled), label_(std::move(label)), total_(total), done_(already),
-          start_(Clock::now()), last_(start_) {}
-    void add(std::uint64_t n) {
-        done_ += n;
-        fetched_ += n;
-        const auto now = Clock::now();
-        if (enabled_ && now - last_ > std::chrono::milliseconds(250)) {
-            last_ = now;
-            const double s = std::chrono::duration<double>(now - start_).count();
-            const double rate = s > 0 ? static_cast<double>(fetched_) / s : 0;
-            const double left = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0;
-            std::fprintf(stderr, "\r%s: %.1f/%.1f MiB  %.3f MB/s  %.0f s left   ", label_.c_str(),
-                         static_cast<double>(done_) / 1048576.0,
-                         static_cast<double>(total_) / 1048576.0, rate / 1e6, left);
-            std::fflush(stderr);
-        }
-    }
-    double seconds() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-    std::uint64_t fetched() const { return fetched_; }
-    void finish() {
-        if (!enabled_) return;
-        const double s = seconds();
-        std::fprintf(stderr, "\r%s: %llu bytes in %.2f s (%.3f MB/s)%20s\n", label_.c_str(),
-                     static_cast<unsigned long long>(fetched_), s,
-                     s > 0 ? static_cast<double>(fetched_) / s / 1e6 : 0.0, "");
-    }
-
-private:
-    bool enabled_;
-    std::string label_;
-    std::uint64_t total_;
-    std::uint64_t done_;
-    std::uint64_t fetched_ = 0;
-    Clock::time_point start_, last_;
 };
 
 /// A partial file must hold the start of the same session: its first sector header
@@ -112,7 +74,7 @@ bool fetch(DeviceClient& client, const Job& job, std::uint32_t log_size, const D
     }
     std::FILE* out = std::fopen(part.string().c_str(), have > 0 ? "ab" : "wb");
     if (!out) throw InputError(part.string(), 0, 0, "cannot write");
-    Progress progress(o.progress, job.label, job.length, have);
+    TransferProgress progress(o.progress, job.label, job.length, have);
     if (o.progress && have > 0)
         std::fprintf(stderr, "%s: resuming at byte %llu of %u\n", job.label.c_str(),
                      static_cast<unsigned long long>(have), static_cast<unsigned>(job.length));
@@ -135,7 +97,7 @@ bool fetch(DeviceClient& client, const Job& job, std::uint32_t log_size, const D
         }
     } catch (const DeviceGone& e) {
         std::fclose(out);
-        if (o.progress) std::fprintf(stderr, "\n");
+        progress.end_line();
         throw DeviceGone(std::string(e.what()) + "; " + std::to_string(have) + " of " +
                          std::to_string(job.length) + " bytes kept in " + part.string() +
                          ": run the same download again to resume");

@@ -1,5 +1,9 @@
 #include "kinelog/host/kinematics_pipeline.hpp"
 
+#include <algorithm>
+#include <fstream>
+#include <vector>
+
 #include <charconv>
 
 namespace kinelog::host {
@@ -19,7 +23,8 @@ CsvFrameSource::CsvFrameSource(std::string path) : path_(std::move(path)) {
     // The rate is that of the first two frames; the reader checks uniformity on every pass.
     rewind();
     CaptureFrame f;
-    if (reader_->next(f) && reader_->next(f)) rate_ = 1.0 / reader_->sample_interval();
+    if (reader_->next(f)) first_frame_line_ = reader_->line();
+    if (first_frame_line_ > 0 && reader_->next(f)) rate_ = 1.0 / reader_->sample_interval();
     if (rate_ <= 0.0) throw InputError(path_, 0, 0, "capture holds fewer than two frames");
     rewind();
 }
@@ -27,6 +32,24 @@ CsvFrameSource::CsvFrameSource(std::string path) : path_(std::move(path)) {
 void CsvFrameSource::rewind() { reader_ = std::make_unique<CaptureCsvReader>(path_); }
 
 bool CsvFrameSource::next(CaptureFrame& frame) { return reader_->next(frame); }
+
+std::optional<std::size_t> CsvFrameSource::frame_count_hint() {
+    if (frame_count_) return frame_count_;
+    std::ifstream in(path_, std::ios::binary);
+    std::vector<char> buffer(1 << 20);
+    std::size_t lines = 0;
+    char last = '\n';
+    while (in) {
+        in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+        const auto got = static_cast<std::size_t>(in.gcount());
+        if (got == 0) break;
+        lines += static_cast<std::size_t>(std::count(buffer.data(), buffer.data() + got, '\n'));
+        last = buffer[got - 1];
+    }
+    if (last != '\n') ++lines;  // a last line without its newline
+    frame_count_ = lines >= first_frame_line_ ? lines - first_frame_line_ + 1 : 0;
+    return frame_count_;
+}
 
 void check_setup(const SessionSetup& setup) {
     auto check_strip = [](const char* name, double r1, double r2) {

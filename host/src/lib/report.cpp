@@ -356,27 +356,29 @@ std::string table2(const std::vector<ReportTrial>& trials) {
 
 void make_report(std::ostream& out, std::vector<ReportTrial>& trials, const ReportOptions& options) {
     if (trials.empty()) throw InputError("no trial to report");
-    auto progress = [&](const std::string& what) {
-        if (options.progress) std::fprintf(stderr, "report: %s\n", what.c_str());
-    };
-    bool any_reference = false;
-    for (std::size_t i = 0; i < trials.size(); ++i) {
-        ReportTrial& t = trials[i];
+    Progress quiet(ProgressStyle::off, "report");
+    Progress& progress = options.progress ? *options.progress : quiet;
+    std::size_t compared = 0;
+    for (const ReportTrial& t : trials) compared += t.reference ? 1 : 0;
+    const bool any_reference = compared > 0;
+    if (any_reference) progress.stage("comparing with the references", compared, "trials");
+    compared = 0;
+    for (ReportTrial& t : trials) {
         if (!t.reference) continue;
-        any_reference = true;
-        progress("[" + std::to_string(i + 1) + "/" + std::to_string(trials.size()) + "] comparing " + t.label);
         t.comparison = compare_kinematics(*t.reference, t.kinematics, options.compare, *t.reference_name,
                                           t.kinematics_name);
+        progress.advance(++compared);
     }
     Plotter plotter(options);
     std::vector<std::string> fig3(trials.size()), all(trials.size());
+    progress.stage("plotting with " + options.gnuplot, trials.size(), "trials");
     for (std::size_t i = 0; i < trials.size(); ++i) {
-        progress("[" + std::to_string(i + 1) + "/" + std::to_string(trials.size()) + "] plotting " + trials[i].label +
-                 " (" + std::to_string(trials[i].kinematics.size()) + " frames)");
+        progress.advance(i);
         if (trials[i].comparison) fig3[i] = plotter.figure3(trials[i], i);
         all[i] = plotter.all_kinematics(trials[i], i);
     }
 
+    progress.stage("writing the page");
     out << "<!DOCTYPE html>\n<html lang=en>\n<head>\n<meta charset=utf-8>\n<title>" << html_escape(options.title)
         << "</title>\n<style>" << kStyle << "</style>\n"
         << "<script>window.kinelogErrors = []; window.addEventListener('error', function (e) { "
@@ -404,7 +406,7 @@ void make_report(std::ostream& out, std::vector<ReportTrial>& trials, const Repo
     }
     out << "<p id=render-check data-status=pending>render check: not run (scripts disabled?)</p>\n"
         << kRenderCheck << "\n</body>\n</html>\n";
-    progress("page written");
+    progress.end_stage();
 }
 
 }  // namespace kinelog::host

@@ -283,10 +283,10 @@ Capture SessionDirectory::capture() const {
     return c;
 }
 
-fs::path SessionDirectory::write_capture() const {
+fs::path SessionDirectory::write_capture(const FrameProgress& on_frames) const {
     const fs::path p = file(session_files::capture);
     std::ostringstream text;
-    write_capture_csv(text, capture());
+    write_capture_csv(text, capture(), on_frames);
     write_text_file(p, text.str());
     return p;
 }

@@ -11,6 +11,7 @@
 #include "kinelog/host/calibration.hpp"
 #include "kinelog/host/input_error.hpp"
 #include "kinelog/host/kinematics_pipeline.hpp"
+#include "kinelog/host/progress.hpp"
 #include "kinelog/host/session_dir.hpp"
 #include "kinelog/host/zero_phase_stages.hpp"
 #include "usage_exit.hpp"
@@ -75,6 +76,9 @@ int run_kinematics(int argc, char** argv) {
         "zero-phase Butterworth low-pass, angles by trapezoidal integration of the gyros with\n"
         "the offset of Eq. 7, angular acceleration by Eq. 4, knee linear acceleration by\n"
         "Eq. 2/3. Writes a kinematics CSV (docs/formats.md); a summary goes to stderr.\n"
+        "Progress goes to stderr unless -q: on a terminal one line per stage rewritten with its\n"
+        "percent (decoding, writing capture.csv, calibrating, integrating, filtering/computing/\n"
+        "writing), otherwise (a script's log) one line as each stage starts.\n"
         "Given a session directory (kinelog unpack/download) instead of a capture, the capture is\n"
         "written from its data to DIR/capture.csv, the geometry and leg come from DIR/session.json,\n"
         "the calibration from DIR/calibration.json (or -c, which is then copied there), and the\n"
@@ -83,7 +87,7 @@ int run_kinematics(int argc, char** argv) {
     std::string capture, calibration_file, output, static_text, alpha = "eq4", type = "double", leg;
     std::optional<double> shank_r1, shank_r2, thigh_r1, thigh_r2;
     LowPass lp;
-    bool no_filter = false, no_rezero = false;
+    bool no_filter = false, no_rezero = false, quiet = false;
     PipelineOptions opt;
     app.add_option("capture", capture, "capture CSV (volts; docs/formats.md) or session directory")->required();
     app.add_option("-c,--calibration", calibration_file,
@@ -119,12 +123,14 @@ int run_kinematics(int argc, char** argv) {
     app.add_option("--type", type, "arithmetic of the pipeline: double, float or fixed (Q15.16, as on the logger)")
         ->capture_default_str()
         ->check(CLI::IsMember({"double", "float", "fixed"}));
+    app.add_flag("-q,--quiet", quiet, "no progress lines (the summary is still printed)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return kinelog::cli::usage_exit(app, e);
     }
     try {
+        Progress progress(progress_style(quiet), "kinematics");
         opt.alpha = alpha == "gyro" ? AlphaSource::gyro : AlphaSource::eq4;
         opt.rezero_gyro = !no_rezero;
         if (!static_text.empty()) opt.static_period_s = parse_period(static_text);
@@ -140,10 +146,16 @@ int run_kinematics(int argc, char** argv) {
             }
             calibration_file = dir.calibration()->string();
             if (output.empty()) output = dir.file(session_files::kinematics).string();
-            std::fprintf(stderr, "kinematics: session %u of %s, %.1f s; writing %s\n",
-                         dir.metadata().session_id, capture.c_str(), dir.metadata().duration_s,
-                         dir.file(session_files::capture).c_str());
-            capture = dir.write_capture().string();
+            char what[64];
+            std::snprintf(what, sizeof what, "session %u, %.1f s: decoding", dir.metadata().session_id,
+                          dir.metadata().duration_s);
+            progress.stage(what);
+            bool writing = false;
+            capture = dir.write_capture([&](std::size_t done, std::size_t total) {
+                          if (!writing) progress.stage("writing " + dir.file(session_files::capture).string(), total);
+                          writing = true;
+                          progress.advance(done);
+                      }).string();
         } else if (calibration_file.empty()) {
             throw InputError(capture, 0, 0, "no calibration: give -c FILE");
         }
@@ -178,6 +190,21 @@ int run_kinematics(int argc, char** argv) {
         std::ostream& out = output == "-" ? std::cout : file;
         CsvKinematicsSink sink(out, out_md);
         const std::optional<LowPass> filter = no_filter ? std::nullopt : std::optional<LowPass>(lp);
+        if (progress.enabled()) {
+            std::optional<PipelinePass> current;
+            const std::string written = output == "-" ? "stdout" : output;
+            opt.on_progress = [&progress, current, written](PipelinePass pass, std::size_t done,
+                                                           std::size_t total) mutable {
+                if (pass != current) {
+                    current = pass;
+                    progress.stage(pass == PipelinePass::calibrating   ? "calibrating, finding the static period"
+                                   : pass == PipelinePass::integrating ? "integrating to the static period"
+                                                                       : "filtering, computing, writing " + written,
+                                   total);
+                }
+                progress.advance(done);
+            };
+        }
         PipelineReport r;
         if (type == "float")
             r = run_typed<float>(capture, setup, opt, filter, sink);
@@ -187,6 +214,7 @@ int run_kinematics(int argc, char** argv) {
             r = run_typed<double>(capture, setup, opt, filter, sink);
         out.flush();
         if (!out) throw InputError(output, 0, 0, "write failed");
+        progress.end_stage();
         std::fprintf(stderr,
                      "kinematics: %zu frames at %g Hz -> %zu frames; static period %.3f-%.3f s (%s), "
                      "gyro rms there %.4f / %.4f rad/s, re-zeroed by %.4f / %.4f rad/s; standing angles "

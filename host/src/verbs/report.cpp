@@ -37,7 +37,9 @@ int run_report(int argc, char** argv) {
         "always, a figure of all kinematics over time; with references, Table 2 over all trials beside "
         "the paper's values for the same speed. Each TRIAL is a session directory (its kinematics.csv "
         "from `kinelog kinematics DIR`, its reference.csv if present) or a kinematics CSV. Figures are "
-        "drawn by gnuplot (Debian's gnuplot-nox). Progress goes to stderr; the page's path to stdout.",
+        "drawn by gnuplot (Debian's gnuplot-nox). Progress goes to stderr unless -q (stages: reading, "
+        "comparing, plotting, writing; on a terminal rewritten with the share of trials done, otherwise "
+        "one line as each starts); the page's path to stdout.",
         "kinelog report"};
     std::vector<std::string> inputs, references;
     std::vector<double> speeds;
@@ -70,8 +72,9 @@ int run_report(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return kinelog::cli::usage_exit(app, e);
     }
-    options.progress = !quiet;
     try {
+        Progress progress(progress_style(quiet), "report");
+        options.progress = &progress;
         if (!references.empty() && references.size() != inputs.size())
             throw InputError("--reference: give one per TRIAL (" + std::to_string(inputs.size()) + "), got " +
                              std::to_string(references.size()));
@@ -79,7 +82,9 @@ int run_report(int argc, char** argv) {
             throw InputError("--speed: give one per TRIAL (" + std::to_string(inputs.size()) + "), got " +
                              std::to_string(speeds.size()));
         std::vector<ReportTrial> trials;
+        progress.stage("reading the trials", inputs.size(), "trials");
         for (std::size_t i = 0; i < inputs.size(); ++i) {
+            progress.advance(i);
             ReportTrial t;
             std::optional<std::string> reference;
             if (!references.empty()) reference = references[i];

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <string_view>
@@ -93,7 +94,11 @@ private:
     std::array<double, kCaptureChannels + 1> row_{};
 };
 
-void write_capture_csv(std::ostream& out, const Capture& capture);
+/// Called while a capture is written: frames done of the total, every few thousand frames
+/// and at the end (for progress on long sessions).
+using FrameProgress = std::function<void(std::size_t done, std::size_t total)>;
+
+void write_capture_csv(std::ostream& out, const Capture& capture, const FrameProgress& on_frames = {});
 /// Writes `path` (throws InputError if it cannot be written).
 void write_capture_csv(const std::string& path, const Capture& capture);
 

@@ -39,6 +39,8 @@ public:
     virtual double rate_hz() const = 0;
     /// Name for messages.
     virtual std::string name() const = 0;
+    /// How many frames a pass will read, when known beforehand (for progress only).
+    virtual std::optional<std::size_t> frame_count_hint() { return std::nullopt; }
 };
 
 /// A capture in memory.
@@ -49,6 +51,7 @@ public:
     bool next(CaptureFrame& frame) override;
     double rate_hz() const override { return rate_; }
     std::string name() const override { return name_; }
+    std::optional<std::size_t> frame_count_hint() override { return capture_.size(); }
 
 private:
     const Capture& capture_;
@@ -66,11 +69,16 @@ public:
     double rate_hz() const override { return rate_; }
     std::string name() const override { return path_; }
     const CsvMetadata& metadata() const { return reader_->metadata(); }
+    /// The file's lines after the first frame's, counted once (an estimate: a malformed
+    /// line is found by the pass that reads it).
+    std::optional<std::size_t> frame_count_hint() override;
 
 private:
     std::string path_;
     std::unique_ptr<CaptureCsvReader> reader_;
     double rate_ = 0.0;
+    std::size_t first_frame_line_ = 0;
+    std::optional<std::size_t> frame_count_;
 };
 
 /// Where output frames go.
@@ -107,6 +115,17 @@ struct SessionSetup {
 
 enum class AlphaSource { eq4, gyro };
 
+/// The pipeline's passes over the capture, as progress reports them.
+enum class PipelinePass {
+    calibrating,  // 1: calibrated signals, the static period (found or given), gyro means
+    integrating,  // 2: up to the static period's end, the integration constant of Eq. 7
+    filtering,    // 3: calibrate, integrate, zero-phase filter, kinematics, output (streamed)
+};
+/// Called as a pass advances: frames done of `total` (0 when not known); at a pass's
+/// start (done 0), every kPipelineProgressFrames frames and at its end (done == total).
+using PipelineProgress = std::function<void(PipelinePass pass, std::size_t done, std::size_t total)>;
+inline constexpr std::size_t kPipelineProgressFrames = 4096;
+
 struct PipelineOptions {
     double output_rate_hz = 50.0;        // 0: the capture's rate
     AlphaSource alpha = AlphaSource::eq4;
@@ -116,6 +135,7 @@ struct PipelineOptions {
     double static_max_gyro_rms = 0.05;   // rad/s about its mean, per segment
     double static_max_gravity_error = 0.10;  // |mean |f| / g - 1| per measurement point
     bool rezero_gyro = true;             // subtract each gyro's static-period mean
+    PipelineProgress on_progress;        // empty: no reports
 };
 
 /// What the pipeline found, for the report of the verb.
@@ -272,8 +292,12 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
         }
         std::array<double, 2> given_sum{}, given_sq{};
         double t0 = 0.0;
+        const std::size_t hint = options.on_progress ? source.frame_count_hint().value_or(0) : 0;
+        if (options.on_progress) options.on_progress(PipelinePass::calibrating, 0, hint);
         CaptureFrame f;
         while (source.next(f)) {
+            if (options.on_progress && n % kPipelineProgressFrames == 0)
+                options.on_progress(PipelinePass::calibrating, n, hint);
             if (n == 0) t0 = f.time_s;
             const auto s = calibrate_frame<T>(k, f);
             auto& slot = ring[n % window];
@@ -314,6 +338,7 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
             }
         }
         report.frames_in = n;
+        if (options.on_progress) options.on_progress(PipelinePass::calibrating, n, n);
         if (n < 2 * step + 2) throw InputError(source.name(), 0, 0, "capture too short (" + std::to_string(n) + " frames)");
         if (options.static_period_s) {
             given_end = std::min(given_end, n);
@@ -365,8 +390,11 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
         std::array<kin::TrapezoidIntegrator<T>, 2> integ{kin::TrapezoidIntegrator<T>(fs, T{}),
                                                          kin::TrapezoidIntegrator<T>(fs, T{})};
         std::array<std::array<std::vector<T>, 5>, 2> st;  // t1, r1, t2, r2, integral
+        const std::size_t pass2 = static_first + static_count;
         CaptureFrame f;
-        for (std::size_t n = 0; n < static_first + static_count && source.next(f); ++n) {
+        for (std::size_t n = 0; n < pass2 && source.next(f); ++n) {
+            if (options.on_progress && n % kPipelineProgressFrames == 0)
+                options.on_progress(PipelinePass::integrating, n, pass2);
             const auto s = calibrate_frame<T>(k, f);
             for (std::size_t seg = 0; seg < 2; ++seg) {
                 T w = s[seg].omega - rezero[seg];
@@ -381,6 +409,7 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
                 }
             }
         }
+        if (options.on_progress) options.on_progress(PipelinePass::integrating, pass2, pass2);
         for (std::size_t seg = 0; seg < 2; ++seg) {
             angle_offset[seg] = kin::integration_offset<T>(st[seg][0], st[seg][1], st[seg][2], st[seg][3], st[seg][4]);
             const T two = T(2);
@@ -459,6 +488,7 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
     CaptureFrame f;
     bool more = true;
     while (more) {
+        if (options.on_progress) options.on_progress(PipelinePass::filtering, in_index, report.frames_in);
         std::size_t m = 0;
         while (m < kBlock && (more = source.next(f))) {
             if (in_index == 0) t0 = f.time_s;
@@ -488,6 +518,7 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
             a[seg] = prev2 ? (prev->s[seg].omega - prev2->s[seg].omega) * full_rate : T{};
         finalize(*prev, out_index, a);
     }
+    if (options.on_progress) options.on_progress(PipelinePass::filtering, report.frames_in, report.frames_in);
     return report;
 }
 

@@ -16,6 +16,7 @@
 #include "kinelog/host/compare.hpp"
 #include "kinelog/host/kinematics_csv.hpp"
 #include "kinelog/host/paper_results.hpp"
+#include "kinelog/host/progress.hpp"
 #include "kinelog/host/session_dir.hpp"
 
 namespace kinelog::host {
@@ -36,7 +37,7 @@ struct ReportOptions {
     std::string title = "kinelog report";
     CompareOptions compare;       // as `kinelog compare`'s options
     double figure3_window_s = 3.0;  // span of the Fig. 3 panels, from the middle of the trial
-    bool progress = true;         // progress lines on stderr
+    Progress* progress = nullptr;  // stages on stderr (comparing, plotting, writing); none when null
     std::string gnuplot = "gnuplot";
 };
 

@@ -111,7 +111,7 @@ public:
     /// Throws InputError when the session has gaps (a capture must be uniform).
     Capture capture() const;
     /// Writes capture() to DIR/capture.csv and returns its path.
-    std::filesystem::path write_capture() const;
+    std::filesystem::path write_capture(const FrameProgress& on_frames = {}) const;
 
 private:
     std::filesystem::path dir_;
