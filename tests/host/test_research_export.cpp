@@ -4,8 +4,10 @@
 // the C3D read back through the project's own reader, the .mot header and columns checked,
 // and the session directory's refusals. (The .mat is checked with scipy: tests/ctest/report.cmake.)
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -160,6 +162,70 @@ TEST_F(SessionDirectoryPipeline, MotHasTheOpenSimHeaderAndColumns) {
         ++rows;
     }
     EXPECT_EQ(rows, k.size());
+}
+
+// An OpenSim motion file holds numbers only: unknown angles are refused, naming the first
+// unknown time, unless --mot-known-span asks for the longest known span (with a warning).
+TEST_F(SessionDirectoryPipeline, MotRefusesUnknownAnglesOrWritesTheLongestKnownSpan) {
+    Kinematics k = read_kinematics_csv((*dir_ / "kinematics.csv").string());
+    ASSERT_GT(k.size(), 200u);
+    // Unknown: the knee at the first 10 rows, the thigh at rows 150..159: the longest known
+    // span is rows 10..149 if it is longer than the rest, else 160..end.
+    for (std::size_t i = 0; i < 10; ++i) k.column(KinematicsQuantity::knee_angle)[i] = std::nan("");
+    for (std::size_t i = 150; i < 160; ++i) k.column(KinematicsQuantity::thigh_angle)[i] = std::nan("");
+    const std::size_t best_first = (k.size() - 160 > 140) ? 160 : 10;
+    const std::size_t best_end = (k.size() - 160 > 140) ? k.size() : 150;
+    const fs::path gappy = *root_ / "gappy-kinematics.csv";
+    write_kinematics_csv(gappy.string(), k);
+
+    // The library: the refusal names the column and the time; the option gives the span.
+    try {
+        (void)mot_rows(k, false, "gappy");
+        ADD_FAILURE() << "unknown angles accepted";
+    } catch (const InputError& e) {
+        char t[32];
+        std::snprintf(t, sizeof t, "t = %.4f s", k.time_s[0]);
+        EXPECT_NE(std::string(e.what()).find("knee.angle is unknown at " + std::string(t)), std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("--mot-known-span"), std::string::npos) << e.what();
+    }
+    const MotRows rows = mot_rows(k, true, "gappy");
+    EXPECT_EQ(rows.first, best_first);
+    EXPECT_EQ(rows.end, best_end);
+    Kinematics none = k;
+    for (auto& v : none.column(KinematicsQuantity::shank_angle)) v = std::nan("");
+    EXPECT_THROW((void)mot_rows(none, true, "none"), InputError);
+
+    // The program: status 1 and no file by default; the span and a warning with the option.
+    auto q = [](const fs::path& p) { return "'" + p.string() + "'"; };
+    const fs::path refused = *root_ / "refused.mot", log = *root_ / "mot-log.txt";
+    fs::remove(log);
+    const int status = run("kinelog", "export --mot " + q(*dir_) + " --kinematics " + q(gappy) + " -o " + q(refused), log);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 1) << slurp(log);
+    EXPECT_NE(slurp(log).find("knee.angle is unknown at t = "), std::string::npos) << slurp(log);
+    EXPECT_FALSE(fs::exists(refused));
+    const fs::path span = *root_ / "span.mot";
+    fs::remove(log);
+    ASSERT_EQ(run("kinelog", "export -q --mot --mot-known-span " + q(*dir_) + " --kinematics " + q(gappy) + " -o " +
+                                 q(span), log),
+              0)
+        << slurp(log);
+    EXPECT_NE(slurp(log).find("warning"), std::string::npos) << slurp(log);
+    const std::string text = slurp(span);
+    EXPECT_EQ(text.find("nan"), std::string::npos);
+    EXPECT_NE(text.find("nRows=" + std::to_string(best_end - best_first) + "\n"), std::string::npos);
+    std::istringstream in(text.substr(text.find("thigh_inclination\n") + 18));
+    double t = 0, knee = 0, shank = 0, thigh = 0;
+    std::size_t n = 0;
+    while (in >> t >> knee >> shank >> thigh) {
+        if (n == 0) {
+            EXPECT_NEAR(t, k.time_s[best_first], 1e-6);
+        }
+        EXPECT_NEAR(knee, k.column(KinematicsQuantity::knee_angle)[best_first + n] * 180.0 / M_PI, 1e-5);
+        ++n;
+    }
+    EXPECT_EQ(n, best_end - best_first);
 }
 
 TEST(SessionDirectory, RefusesWhatIsNotOne) {

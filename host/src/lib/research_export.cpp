@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <vector>
 
@@ -358,20 +359,62 @@ void write_c3d(const std::string& path, const ExportData& data) {
     c3d::write(path, c3d_of(data), c3d::Processor::intel, true);
 }
 
-void write_mot(std::ostream& out, const Kinematics& k, const std::string& name) {
-    const std::array<std::pair<Q, const char*>, 3> cols{
-        {{Q::knee_angle, "knee_flexion"}, {Q::shank_angle, "shank_inclination"}, {Q::thigh_angle, "thigh_inclination"}}};
-    out << name << "\nversion=1\nnRows=" << k.size() << "\nnColumns=" << cols.size() + 1
+namespace {
+
+const std::array<std::pair<Q, const char*>, 3> kMotColumns{
+    {{Q::knee_angle, "knee_flexion"}, {Q::shank_angle, "shank_inclination"}, {Q::thigh_angle, "thigh_inclination"}}};
+
+bool mot_row_known(const Kinematics& k, std::size_t i) {
+    for (const auto& c : kMotColumns)
+        if (!is_known(k.column(c.first)[i])) return false;
+    return true;
+}
+
+}  // namespace
+
+MotRows mot_rows(const Kinematics& k, bool longest_known_span, const std::string& source) {
+    MotRows best, run;
+    std::optional<std::size_t> first_unknown;
+    for (std::size_t i = 0; i <= k.size(); ++i) {
+        if (i < k.size() && mot_row_known(k, i)) {
+            if (run.end != i) run.first = i;
+            run.end = i + 1;
+            if (run.end - run.first > best.end - best.first) best = run;
+            continue;
+        }
+        if (i < k.size() && !first_unknown) first_unknown = i;
+    }
+    if (!first_unknown) return {0, k.size()};
+    if (best.end == best.first)
+        throw InputError(source, 0, 0, "--mot: no sample has all of knee, shank and thigh angle known");
+    if (longest_known_span) return best;
+    const std::size_t u = *first_unknown;
+    std::string column;
+    for (const auto& c : kMotColumns)
+        if (!is_known(k.column(c.first)[u])) {
+            column = std::string(name_of(c.first));
+            break;
+        }
+    char what[320];
+    std::snprintf(what, sizeof what,
+                  "--mot: %s is unknown at t = %.4f s (row %zu); an OpenSim motion file holds numbers only. "
+                  "The longest known span is %.4f-%.4f s (%zu of %zu rows): give --mot-known-span to write it",
+                  column.c_str(), k.time_s[u], u + 1, k.time_s[best.first], k.time_s[best.end - 1], best.end - best.first,
+                  k.size());
+    throw InputError(source, 0, 0, what);
+}
+
+void write_mot(std::ostream& out, const Kinematics& k, const std::string& name, MotRows rows) {
+    out << name << "\nversion=1\nnRows=" << rows.end - rows.first << "\nnColumns=" << kMotColumns.size() + 1
         << "\ninDegrees=yes\nendheader\ntime";
-    for (const auto& c : cols) out << '\t' << c.second;
+    for (const auto& c : kMotColumns) out << '\t' << c.second;
     out << '\n';
     char b[48];
-    for (std::size_t i = 0; i < k.size(); ++i) {
+    for (std::size_t i = rows.first; i < rows.end; ++i) {
         std::snprintf(b, sizeof b, "%.6f", k.time_s[i]);
         out << b;
-        for (const auto& c : cols) {
-            const double v = k.column(c.first)[i];
-            std::snprintf(b, sizeof b, "\t%.8g", is_known(v) ? v * kDegPerRad : std::nan(""));
+        for (const auto& c : kMotColumns) {
+            std::snprintf(b, sizeof b, "\t%.8g", k.column(c.first)[i] * kDegPerRad);
             out << b;
         }
         out << '\n';

@@ -12,6 +12,7 @@
 #include "kinelog/host/input_error.hpp"
 #include "kinelog/host/log_decoder.hpp"
 #include "kinelog/host/log_export.hpp"
+#include "kinelog/host/progress.hpp"
 #include "kinelog/host/research_export.hpp"
 #include "kinelog/host/session_dir.hpp"
 #include "kinelog/host/session_sync.hpp"
@@ -32,7 +33,9 @@ int run_export(int argc, char** argv) {
                  "docs/formats.md lists their contents. IMAGE may be a session directory "
                  "(kinelog unpack/download): its calibration.json and kinematics.csv are then "
                  "used, and the output defaults to DIR/session.mat, .c3d or .mot. The file "
-                 "written is named on stderr.",
+                 "written is named on stderr. Progress goes to stderr unless -q (stages: decoding, "
+                 "reading the kinematics, writing; on a terminal rewritten with the percent of "
+                 "frames written, otherwise one line as each starts).",
                  "kinelog export"};
     std::string image, output = "-";
     std::optional<std::uint32_t> session, from, to;
@@ -80,6 +83,12 @@ int run_export(int argc, char** argv) {
     k->excludes(m)->excludes(d)->excludes(t);
     m->excludes(d)->excludes(t);
     d->excludes(t);
+    bool quiet = false, mot_known_span = false;
+    app.add_flag("-q,--quiet", quiet, "no progress lines");
+    app.add_flag("--mot-known-span", mot_known_span,
+                 "with --mot: where an angle is unknown (markers lost, a reference's ends), write only the "
+                 "longest span of rows with all three known, with a warning naming it (default: refuse, "
+                 "naming the first unknown time; OpenSim reads numbers only)");
     app.add_option("--from", from, "first frame index to export (default: the session's first)");
     app.add_option("--to", to, "last frame index to export, inclusive (default: the last)");
     try {
@@ -93,12 +102,15 @@ int run_export(int argc, char** argv) {
     }
     try {
         using namespace kinelog::host;
+        Progress progress(progress_style(quiet), "export");
+        const FrameProgress frames = [&progress](std::size_t done, std::size_t) { progress.advance(done); };
         std::optional<SessionDirectory> dir;
         if (is_session_directory(image)) {
             dir.emplace(image);
             image = dir->file(session_files::data).string();
             if (!session) session = dir->metadata().session_id;
         }
+        progress.stage("decoding " + image);
         const DecodedLog log = decode_log_file(image);
         const DecodedSession& s = pick_session(log, session, image);
         if (mat || c3d || mot) {
@@ -109,25 +121,41 @@ int run_export(int argc, char** argv) {
             if (!calibration_file.empty()) data.calibration = load_calibration(calibration_file);
             if (kinematics_path.empty() && dir && std::filesystem::exists(dir->file(session_files::kinematics)))
                 kinematics_path = dir->file(session_files::kinematics).string();
-            if (!kinematics_path.empty()) data.kinematics = read_kinematics_csv(kinematics_path);
+            if (!kinematics_path.empty()) {
+                progress.stage("reading " + kinematics_path);
+                data.kinematics = read_kinematics_csv(kinematics_path);
+            }
             const char* ext = mat ? "session.mat" : c3d ? "session.c3d" : "session.mot";
             if (output == "-" && dir) output = dir->file(ext).string();
             if (output == "-" && !mot) throw InputError(image, 0, 0, std::string("give the output file with -o (") + ext + ")");
             if (mot && !data.kinematics)
                 throw InputError(image, 0, 0, "--mot needs kinematics: give --kinematics FILE or run `kinelog kinematics DIR`");
+            progress.stage("writing " + output);
             if (mat) write_mat(output, data);
             else if (c3d) write_c3d(output, data);
             else {
+                const std::string source = kinematics_path.empty() ? image : kinematics_path;
+                const MotRows rows = mot_rows(*data.kinematics, mot_known_span, source);
+                if (rows.end - rows.first != data.kinematics->size()) {
+                    // A warning, not progress: printed with -q too.
+                    progress.end_line();
+                    std::fprintf(stderr,
+                                 "kinelog export: warning: %s has unknown angles; --mot-known-span: writing "
+                                 "%zu of %zu rows, %.4f-%.4f s\n",
+                                 source.c_str(), rows.end - rows.first, data.kinematics->size(),
+                                 data.kinematics->time_s[rows.first], data.kinematics->time_s[rows.end - 1]);
+                }
                 std::ofstream f;
                 if (output != "-") {
                     f.open(output, std::ios::binary);
                     if (!f) throw InputError(output, 0, 0, "cannot write the output file");
                 }
                 std::ostream& o = output == "-" ? std::cout : f;
-                write_mot(o, *data.kinematics, dir ? "session " + std::to_string(s.id) : image);
+                write_mot(o, *data.kinematics, dir ? "session " + std::to_string(s.id) : image, rows);
                 o.flush();
                 if (!o) throw InputError(output, 0, 0, "write error");
             }
+            progress.end_stage();
             if (output != "-") std::fprintf(stderr, "kinelog export: wrote %s\n", output.c_str());
             return 0;
         }
@@ -157,11 +185,18 @@ int run_export(int argc, char** argv) {
             std::optional<Calibration> cal;
             if (!calibration_file.empty()) cal = load_calibration(calibration_file);
             open();
-            if (calibrated) write_calibrated_csv(*out, s, r, image, cal ? &*cal : nullptr);
-            else write_capture_csv(*out, session_capture(s, r));
+            if (calibrated) {
+                progress.stage("writing " + (output == "-" ? std::string("stdout") : output));
+                write_calibrated_csv(*out, s, r, image, cal ? &*cal : nullptr);
+            } else {
+                const Capture capture = session_capture(s, r);
+                progress.stage("writing " + (output == "-" ? std::string("stdout") : output), capture.size());
+                write_capture_csv(*out, capture, frames);
+            }
         }
         out->flush();
         if (!*out) throw InputError(output, 0, 0, "write error");
+        progress.end_stage();
         return 0;
     } catch (const kinelog::host::InputError& e) {
         std::fprintf(stderr, "kinelog export: %s\n", e.what());

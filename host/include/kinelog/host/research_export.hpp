@@ -38,8 +38,21 @@ void write_mat(const std::string& path, const ExportData& data);
 c3d::File c3d_of(const ExportData& data);
 void write_c3d(const std::string& path, const ExportData& data);
 
+/// The rows [first, end) of the kinematics a .mot holds. OpenSim's Storage reader takes
+/// numbers only, so a .mot cannot say "unknown" (docs/formats.md, "OpenSim motion").
+struct MotRows {
+    std::size_t first = 0;
+    std::size_t end = 0;
+};
+/// Every row when all three angles are known in every row. Otherwise throws InputError
+/// naming `source`, the first unknown sample's time and column, and the longest known
+/// span; unless `longest_known_span`, when that span is returned (the caller warns).
+/// Throws too when no row is known at all.
+MotRows mot_rows(const Kinematics& kinematics, bool longest_known_span, const std::string& source);
+
 /// OpenSim .mot: header (name, version=1, nRows, nColumns, inDegrees=yes, endheader),
-/// then time, knee_flexion, shank_inclination, thigh_inclination in degrees.
-void write_mot(std::ostream& out, const Kinematics& kinematics, const std::string& name);
+/// then time, knee_flexion, shank_inclination, thigh_inclination in degrees, of `rows`
+/// (which must hold known values only: from mot_rows).
+void write_mot(std::ostream& out, const Kinematics& kinematics, const std::string& name, MotRows rows);
 
 }  // namespace kinelog::host
