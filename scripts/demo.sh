@@ -9,6 +9,8 @@
 # optical system (Table 2: RMS, % of peak-to-peak, CMC); one HTML report holds it all.
 #
 # Usage: scripts/demo.sh [OUTPUT_DIR]   (default out/demo; rewritten on every run)
+# With KINELOG_DEMO_BIN=DIR it uses the programs already built in DIR and skips the
+# setup and the build (what the test `demo.end_to_end` does after the build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/demo}
@@ -20,10 +22,17 @@ stand_s=6     # the subject stands still this long at the start of each trial (t
 # default 2 s window lowers the offset error that integration turns into angle drift.
 static_window_s=4
 
-./scripts/setup.sh
-cmake --preset default >/dev/null
-cmake --build --preset default -j "$(nproc)" >/dev/null
-bin=build/bin
+if [ -n "${KINELOG_DEMO_BIN:-}" ]; then
+    bin=$KINELOG_DEMO_BIN
+    for p in kinelog kinelog-sim; do
+        [ -x "$bin/$p" ] || { echo "demo: KINELOG_DEMO_BIN: no $bin/$p" >&2; exit 1; }
+    done
+else
+    ./scripts/setup.sh
+    cmake --preset default >/dev/null
+    cmake --build --preset default -j "$(nproc)" >/dev/null
+    bin=build/bin
+fi
 
 rm -rf "$out"
 mkdir -p "$out/trials" "$out/sessions"

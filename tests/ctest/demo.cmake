@@ -1,0 +1,8 @@
+# The README's first command, scripts/demo.sh, end to end on the programs this build made
+# (KINELOG_DEMO_BIN: no setup, no second build), twice into one directory of the build
+# tree: the summary's Table 2 at all five speeds, the paper's figures equal in the summary
+# and the report, the output ending with the report's path (tests/cli/demo_check.sh).
+add_test(NAME demo.end_to_end
+    COMMAND ${KINELOG_ROOT}/tests/cli/demo_check.sh ${KINELOG_ROOT} $<TARGET_FILE_DIR:kinelog>
+            ${CMAKE_BINARY_DIR}/test-demo)
+set_tests_properties(demo.end_to_end PROPERTIES LABELS "demo" TIMEOUT 120)
