@@ -17,3 +17,11 @@ add_test(NAME cli.kinelog.kinematics.progress
     COMMAND ${KINELOG_ROOT}/tests/cli/kinematics_progress.sh $<TARGET_FILE_DIR:kinelog>
             ${CMAKE_BINARY_DIR}/test-kinematics-progress)
 set_tests_properties(cli.kinelog.kinematics.progress PROPERTIES TIMEOUT 120)
+
+# docs/cli.md names every option each verb's --help shows (tests/cli/check_cli_doc.py).
+find_program(KINELOG_PYTHON3 python3)
+if(KINELOG_PYTHON3)
+    add_test(NAME cli.docs_name_every_option
+        COMMAND ${KINELOG_PYTHON3} ${KINELOG_ROOT}/tests/cli/check_cli_doc.py ${KINELOG_ROOT}/docs/cli.md
+                $<TARGET_FILE:kinelog> $<TARGET_FILE:kinelog-sim>)
+endif()
