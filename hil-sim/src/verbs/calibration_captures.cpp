@@ -43,7 +43,7 @@ int run(int argc, char** argv) {
         ->check(CLI::Range(0.2, 60.0));
     app.add_flag("--ideal", ideal, "exact signals (nominal front end, no noise or pose errors)");
     app.add_option("--true-calibration", true_calibration,
-                   "also write the simulated unit's exact calibration file (JSON)");
+                   "also write the simulated unit's exact calibration file (JSON; default: none)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -79,7 +79,7 @@ int run_record(int argc, char** argv) {
         ->take_all();
     app.add_option("--random-cuts", random_cut_count,
                    "power cuts at N instants chosen from --seed among page programs, sector "
-                   "erases, session starts, stops and arbitrary times");
+                   "erases, session starts, stops and arbitrary times (default: none)");
     app.add_option("--seed", seed, "seed of the random cuts and of the chip's cut damage")
         ->capture_default_str();
     app.add_option("--cut-off-ms", cut_off_ms, "supply off time of a --cut-at cut, ms")
@@ -89,13 +89,14 @@ int run_record(int argc, char** argv) {
                  "erased chip");
     app.add_option("--dump-adc", dump_path,
                    "write every ADC conversion the model made while sampling to this CSV "
-                   "(run,block,queued,first_trigger_us and the 16 x 11 codes of each block)");
-    app.add_option("--subject", subject, "subject label stored with each session (up to 23 chars)");
+                   "(run,block,queued,first_trigger_us and the 16 x 11 codes of each block; default: none)");
+    app.add_option("--subject", subject, "subject label stored with each session (up to 23 chars; default: empty)");
     app.add_option("--leg", leg, "instrumented leg: right or left")->capture_default_str();
     std::string calibration_path;
     app.add_option("--calibration", calibration_path,
                    "calibration file (the JSON of kinelog calibrate) stored in the logger's "
-                   "configuration, so every session-start record carries it");
+                   "configuration, so every session-start record carries it (default: none, the sessions "
+                   "carry no calibration)");
     // The strips' geometry the logger is configured with (what a lab sets with `kinelog
     // config` after measuring r1/r2): by default the capture's own metadata, so a simulated
     // subject's sessions carry its tape-measured geometry.

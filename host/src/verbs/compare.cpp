@@ -92,7 +92,7 @@ int run_compare(int argc, char** argv) {
     app.add_option("REF", ref_path, "reference kinematics CSV")->required();
     app.add_option("EST", est_path, "estimated kinematics CSV")->required();
     app.add_flag("--json", json, "print JSON instead of the text table");
-    app.add_option("-o,--output", out_path, "write the table (or JSON) to this file instead of stdout");
+    app.add_option("-o,--output", out_path, "write the table (or JSON) to this file instead of stdout (default: stdout)");
     app.add_option("-q,--quantity", quantity_names,
                    "quantity (column name, e.g. knee.angle) to compare; repeatable; default: every "
                    "column known in both files")
@@ -118,7 +118,7 @@ int run_compare(int argc, char** argv) {
                    "shank.angle if compared; with no complete stride, the trial's range)");
     app.add_option("--paper", paper_speed,
                    "also print the paper's Table 2 at this treadmill speed (km/h: 1.4, 2.1, 2.7, 3.6 "
-                   "or 4.6) beside this trial's RMS and CMC");
+                   "or 4.6) beside this trial's RMS and CMC (default: not printed)");
     app.add_option("--ref-sync", ref_sync_path,
                    "sync edges CSV of the reference's recording (docs/sync.md); with --est-sync, "
                    "EST is put on REF's time base by the sync pulses (offset and drift) instead "

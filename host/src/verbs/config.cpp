@@ -21,14 +21,14 @@ int run_config(int argc, char** argv) {
     int rate = -1;
     double shank_r1 = -1, shank_r2 = -1, thigh_r1 = -1, thigh_r2 = -1;
     app.add_option("--device", device, kinelog::host::kDeviceOptionHelp);
-    app.add_option("--rate", rate, "sample rate, Hz (10..1000)");
-    app.add_option("--ring", ring, "when the log is full: stop or overwrite (the oldest)");
-    app.add_option("--leg", leg, "left or right");
-    app.add_option("--shank-r1", shank_r1, "shank point 1 distance from the knee, mm");
-    app.add_option("--shank-r2", shank_r2, "shank point 2 distance from the knee, mm");
-    app.add_option("--thigh-r1", thigh_r1, "thigh point 1 distance from the hip, mm");
-    app.add_option("--thigh-r2", thigh_r2, "thigh point 2 distance from the hip, mm");
-    app.add_option("--subject", subject, "subject label (printable ASCII, at most 24 characters)");
+    app.add_option("--rate", rate, "sample rate, Hz (10..1000) (default: unchanged)");
+    app.add_option("--ring", ring, "when the log is full: stop or overwrite (the oldest) (default: unchanged)");
+    app.add_option("--leg", leg, "left or right (default: unchanged)");
+    app.add_option("--shank-r1", shank_r1, "shank point 1 distance from the knee, mm (default: unchanged)");
+    app.add_option("--shank-r2", shank_r2, "shank point 2 distance from the knee, mm (default: unchanged)");
+    app.add_option("--thigh-r1", thigh_r1, "thigh point 1 distance from the hip, mm (default: unchanged)");
+    app.add_option("--thigh-r2", thigh_r2, "thigh point 2 distance from the hip, mm (default: unchanged)");
+    app.add_option("--subject", subject, "subject label (printable ASCII, at most 24 characters) (default: unchanged)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
