@@ -29,8 +29,8 @@ int run(int argc, char** argv) {
         "given as DIR=STRIP:POSE, or DIR=STRIP:rotation:DEG for a rotation (STRIP shank, thigh "
         "or both). A rotation's window, when not stated, is found in the gyro signal (the strip "
         "still for 0.5 s before and after). Prints each channel's fit and "
-        "residual; refuses, naming channel and pose, an implausible residual, gain or offset "
-        "(and then writes nothing). -o may name a session directory (kinelog unpack/download): the "
+        "residual on stdout; refuses (exit status 1), naming channel and pose, a missing pose, an "
+        "implausible residual, gain or offset, and then writes nothing. -o may name a session directory (kinelog unpack/download): the "
         "file is then DIR/calibration.json, which `kinelog kinematics`, `report` and `export` use."};
     std::vector<std::string> captures;
     std::string out;

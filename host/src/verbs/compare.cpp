@@ -78,11 +78,11 @@ int run_compare(int argc, char** argv) {
         "per quantity the RMS difference, that RMS in percent of the reference's mean\n"
         "peak-to-peak range per stride (strides found on REF, see --strides-on; the trial's\n"
         "range when there is no complete stride), and Kadaba's coefficient of multiple\n"
-        "correlation (CMC; printed\n"
-        "'undefined' / JSON null when the curves differ more than they vary). EST is first\n"
-        "aligned to REF by the cross-correlation of one quantity (the lag is reported: EST at\n"
-        "t + lag matches REF at t), then both are linearly interpolated to common times.\n"
-        "Only times where both values are known count.",
+        "correlation (CMC; printed 'undefined' / JSON null when the curves differ more than\n"
+        "they vary). EST is first aligned to REF by the cross-correlation of one quantity\n"
+        "(the lag is reported: EST at t + lag matches REF at t), then both are linearly\n"
+        "interpolated to common times. Only times where both values are known count.\n"
+        "Prints the table (or JSON with --json) on stdout, or writes it to -o FILE.",
         argv[0]};
     std::string ref_path, est_path, out_path, align_on, ref_sync_path, est_sync_path, strides_on;
     std::optional<double> paper_speed;
@@ -92,7 +92,7 @@ int run_compare(int argc, char** argv) {
     app.add_option("REF", ref_path, "reference kinematics CSV")->required();
     app.add_option("EST", est_path, "estimated kinematics CSV")->required();
     app.add_flag("--json", json, "print JSON instead of the text table");
-    app.add_option("-o,--output", out_path, "write the table (or JSON) to this file instead of stdout");
+    app.add_option("-o,--output", out_path, "write the table (or JSON) to this file instead of stdout (default: stdout)");
     app.add_option("-q,--quantity", quantity_names,
                    "quantity (column name, e.g. knee.angle) to compare; repeatable; default: every "
                    "column known in both files")
@@ -118,7 +118,7 @@ int run_compare(int argc, char** argv) {
                    "shank.angle if compared; with no complete stride, the trial's range)");
     app.add_option("--paper", paper_speed,
                    "also print the paper's Table 2 at this treadmill speed (km/h: 1.4, 2.1, 2.7, 3.6 "
-                   "or 4.6) beside this trial's RMS and CMC");
+                   "or 4.6) beside this trial's RMS and CMC (default: not printed)");
     app.add_option("--ref-sync", ref_sync_path,
                    "sync edges CSV of the reference's recording (docs/sync.md); with --est-sync, "
                    "EST is put on REF's time base by the sync pulses (offset and drift) instead "

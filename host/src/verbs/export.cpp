@@ -12,6 +12,7 @@
 #include "kinelog/host/input_error.hpp"
 #include "kinelog/host/log_decoder.hpp"
 #include "kinelog/host/log_export.hpp"
+#include "kinelog/host/progress.hpp"
 #include "kinelog/host/research_export.hpp"
 #include "kinelog/host/session_dir.hpp"
 #include "kinelog/host/session_sync.hpp"
@@ -22,7 +23,7 @@
 namespace {
 
 int run_export(int argc, char** argv) {
-    CLI::App app{"Write one session of a flash image as CSV: a capture in volts at the ADC "
+    CLI::App app{"Writes one session of a flash image as CSV (to stdout unless -o): a capture in volts at the ADC "
                  "pins (default; the format `kinelog kinematics` reads), raw counts, or "
                  "calibrated physical units. A capture must be uniformly sampled: if the "
                  "session has gaps, choose a contiguous run with --from/--to. For researchers: "
@@ -31,7 +32,10 @@ int run_export(int argc, char** argv) {
                  "--mot (OpenSim: time, knee flexion, shank and thigh inclination in degrees); "
                  "docs/formats.md lists their contents. IMAGE may be a session directory "
                  "(kinelog unpack/download): its calibration.json and kinematics.csv are then "
-                 "used, and the output defaults to DIR/session.mat, .c3d or .mot.",
+                 "used, and the output defaults to DIR/session.mat, .c3d or .mot. The file "
+                 "written is named on stderr. Progress goes to stderr unless -q (stages: decoding, "
+                 "reading the kinematics, writing; on a terminal rewritten with the percent of "
+                 "frames written, otherwise one line as each starts).",
                  "kinelog export"};
     std::string image, output = "-";
     std::optional<std::uint32_t> session, from, to;
@@ -41,7 +45,9 @@ int run_export(int argc, char** argv) {
     std::string kinematics_path;
     app.add_option("IMAGE", image, "flash image, dump, session file or session directory")->required();
     app.add_option("-s,--session", session, "session id as `kinelog sessions` lists it (default: the newest)");
-    app.add_option("-o,--output", output, "output CSV file, - for standard output (default -)");
+    app.add_option("-o,--output", output,
+                   "output file, - for standard output (default: -; for --mat, --c3d and --mot from a "
+                   "session directory DIR/session.mat, .c3d or .mot)");
     auto* c = app.add_flag("--counts", counts,
                            "raw frame values: frame index and the 11 channels (battery last) as "
                            "16-bit oversampled counts; gaps are allowed");
@@ -52,7 +58,7 @@ int run_export(int argc, char** argv) {
                            "if given, else from the calibration stored with the session");
     auto* m = app.add_flag("--mat", mat, "MATLAB level-5 .mat file (needs -o unless IMAGE is a session directory)");
     auto* d = app.add_flag("--c3d", c3d, "C3D file (needs -o unless IMAGE is a session directory)");
-    auto* t = app.add_flag("--mot", mot, "OpenSim motion file from the kinematics (needs kinematics)");
+    auto* t = app.add_flag("--mot", mot, "OpenSim motion file from the kinematics (needs kinematics; to stdout unless -o or a session directory)");
     std::string calibration_file;
     app.add_option("--calibration", calibration_file,
                    "calibration file (the JSON of `kinelog calibrate`) for --calibrated and for the "
@@ -77,6 +83,12 @@ int run_export(int argc, char** argv) {
     k->excludes(m)->excludes(d)->excludes(t);
     m->excludes(d)->excludes(t);
     d->excludes(t);
+    bool quiet = false, mot_known_span = false;
+    app.add_flag("-q,--quiet", quiet, "no progress lines");
+    app.add_flag("--mot-known-span", mot_known_span,
+                 "with --mot: where an angle is unknown (markers lost, a reference's ends), write only the "
+                 "longest span of rows with all three known, with a warning naming it (default: refuse, "
+                 "naming the first unknown time; OpenSim reads numbers only)");
     app.add_option("--from", from, "first frame index to export (default: the session's first)");
     app.add_option("--to", to, "last frame index to export, inclusive (default: the last)");
     try {
@@ -90,12 +102,15 @@ int run_export(int argc, char** argv) {
     }
     try {
         using namespace kinelog::host;
+        Progress progress(progress_style(quiet), "export");
+        const FrameProgress frames = [&progress](std::size_t done, std::size_t) { progress.advance(done); };
         std::optional<SessionDirectory> dir;
         if (is_session_directory(image)) {
             dir.emplace(image);
             image = dir->file(session_files::data).string();
             if (!session) session = dir->metadata().session_id;
         }
+        progress.stage("decoding " + image);
         const DecodedLog log = decode_log_file(image);
         const DecodedSession& s = pick_session(log, session, image);
         if (mat || c3d || mot) {
@@ -106,25 +121,41 @@ int run_export(int argc, char** argv) {
             if (!calibration_file.empty()) data.calibration = load_calibration(calibration_file);
             if (kinematics_path.empty() && dir && std::filesystem::exists(dir->file(session_files::kinematics)))
                 kinematics_path = dir->file(session_files::kinematics).string();
-            if (!kinematics_path.empty()) data.kinematics = read_kinematics_csv(kinematics_path);
+            if (!kinematics_path.empty()) {
+                progress.stage("reading " + kinematics_path);
+                data.kinematics = read_kinematics_csv(kinematics_path);
+            }
             const char* ext = mat ? "session.mat" : c3d ? "session.c3d" : "session.mot";
             if (output == "-" && dir) output = dir->file(ext).string();
             if (output == "-" && !mot) throw InputError(image, 0, 0, std::string("give the output file with -o (") + ext + ")");
             if (mot && !data.kinematics)
                 throw InputError(image, 0, 0, "--mot needs kinematics: give --kinematics FILE or run `kinelog kinematics DIR`");
+            progress.stage("writing " + output);
             if (mat) write_mat(output, data);
             else if (c3d) write_c3d(output, data);
             else {
+                const std::string source = kinematics_path.empty() ? image : kinematics_path;
+                const MotRows rows = mot_rows(*data.kinematics, mot_known_span, source);
+                if (rows.end - rows.first != data.kinematics->size()) {
+                    // A warning, not progress: printed with -q too.
+                    progress.end_line();
+                    std::fprintf(stderr,
+                                 "kinelog export: warning: %s has unknown angles; --mot-known-span: writing "
+                                 "%zu of %zu rows, %.4f-%.4f s\n",
+                                 source.c_str(), rows.end - rows.first, data.kinematics->size(),
+                                 data.kinematics->time_s[rows.first], data.kinematics->time_s[rows.end - 1]);
+                }
                 std::ofstream f;
                 if (output != "-") {
                     f.open(output, std::ios::binary);
                     if (!f) throw InputError(output, 0, 0, "cannot write the output file");
                 }
                 std::ostream& o = output == "-" ? std::cout : f;
-                write_mot(o, *data.kinematics, dir ? "session " + std::to_string(s.id) : image);
+                write_mot(o, *data.kinematics, dir ? "session " + std::to_string(s.id) : image, rows);
                 o.flush();
                 if (!o) throw InputError(output, 0, 0, "write error");
             }
+            progress.end_stage();
             if (output != "-") std::fprintf(stderr, "kinelog export: wrote %s\n", output.c_str());
             return 0;
         }
@@ -154,11 +185,18 @@ int run_export(int argc, char** argv) {
             std::optional<Calibration> cal;
             if (!calibration_file.empty()) cal = load_calibration(calibration_file);
             open();
-            if (calibrated) write_calibrated_csv(*out, s, r, image, cal ? &*cal : nullptr);
-            else write_capture_csv(*out, session_capture(s, r));
+            if (calibrated) {
+                progress.stage("writing " + (output == "-" ? std::string("stdout") : output));
+                write_calibrated_csv(*out, s, r, image, cal ? &*cal : nullptr);
+            } else {
+                const Capture capture = session_capture(s, r);
+                progress.stage("writing " + (output == "-" ? std::string("stdout") : output), capture.size());
+                write_capture_csv(*out, capture, frames);
+            }
         }
         out->flush();
         if (!*out) throw InputError(output, 0, 0, "write error");
+        progress.end_stage();
         return 0;
     } catch (const kinelog::host::InputError& e) {
         std::fprintf(stderr, "kinelog export: %s\n", e.what());
@@ -168,4 +206,4 @@ int run_export(int argc, char** argv) {
 
 }  // namespace
 
-KINELOG_VERB("export", "write a session of a flash image as counts, volts (capture CSV) or calibrated CSV", run_export);
+KINELOG_VERB("export", "write a session as CSV (counts, volts, calibrated, sync edges), .mat, .c3d or .mot", run_export);
