@@ -6,16 +6,17 @@
 # (from `kinelog compare --paper`) equal those in the report's Table 2 (both from
 # paper_results.hpp); the output ends with the report's path, and the report exists with
 # its Table 2.
-# Usage: demo_check.sh REPO_ROOT BIN_DIR OUT_DIR
+# Usage: demo_check.sh REPO_ROOT BIN_DIR OUT_DIR [RUNS]   (RUNS: 2, or 1)
 set -euo pipefail
 root=$1
 bin=$2
 out=$3
+runs=${4:-2}
 fail() { echo "FAIL (run $run): $*"; exit 1; }
 speeds=(1.4 2.1 2.7 3.6 4.6)
 quantities=(shank.angle shank.omega knee.acc_t shank.alpha)
 
-for run in 1 2; do
+for run in $(seq 1 "$runs"); do
     log="$out.run$run.txt"
     rm -f "$log"
     start=$(date +%s)

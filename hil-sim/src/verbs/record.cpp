@@ -173,22 +173,8 @@ int run_record(int argc, char** argv) {
             throw host::InputError(capture_path, 0, 0, "the capture needs at least two samples");
         }
         for (std::size_t g = 0; g < kGeometryKeys.size(); ++g) {
-            std::optional<double> r = geometry_option[g];
-            if (!r) {
-                if (const std::string* text = capture.metadata.find(kGeometryKeys[g])) {
-                    std::size_t used = 0;
-                    try {
-                        r = std::stod(*text, &used);
-                    } catch (const std::exception&) {
-                        used = 0;
-                    }
-                    if (used == 0 || used != text->size()) {
-                        throw host::InputError(capture_path, 0, 0,
-                                               std::string("metadata '") + kGeometryKeys[g] +
-                                                   "' is not a number: '" + *text + "'");
-                    }
-                }
-            }
+            const std::optional<double> r =
+                host::capture_geometry(geometry_option[g], capture.metadata, kGeometryKeys[g], capture_path);
             if (!r) continue;  // the firmware's default stays
             if (!(*r > 0.0) || *r > 2.0) {
                 throw host::InputError(std::string("--") + kGeometryKeys[g] +

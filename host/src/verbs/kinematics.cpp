@@ -26,19 +26,8 @@ using namespace kinelog::host;
 // (`shank.r1_m`, ...), as kinelog-sim and the logger's session record write it.
 double geometry(const std::optional<double>& option, const CsvMetadata& md, const char* key,
                 const std::string& file) {
-    if (option) return *option;
-    const std::string* v = md.find(key);
-    if (v == nullptr)
-        throw InputError(file, 0, 0,
-                         std::string("no geometry: give --") + key + " (or the metadata key '" + key + "')");
-    try {
-        std::size_t used = 0;
-        const double d = std::stod(*v, &used);
-        if (used != v->size()) throw std::invalid_argument("trailing");
-        return d;
-    } catch (const std::exception&) {
-        throw InputError(file, 0, 0, std::string("metadata '") + key + "' is not a number: '" + *v + "'");
-    }
+    if (const auto r = capture_geometry(option, md, key, file)) return *r;
+    throw InputError(file, 0, 0, std::string("no geometry: give --") + key + " (or the metadata key '" + key + "')");
 }
 
 std::array<double, 2> parse_period(const std::string& text) {

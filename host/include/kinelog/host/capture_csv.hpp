@@ -13,6 +13,7 @@
 #include <iosfwd>
 #include <string>
 #include <string_view>
+#include <optional>
 #include <vector>
 
 #include "kinelog/host/numeric_csv.hpp"
@@ -40,6 +41,12 @@ namespace capture_keys {
 inline constexpr std::string_view leg = "leg";                  // "right" (default) or "left"
 inline constexpr std::string_view gravity = "gravity_m_s2";     // default 9.81
 }  // namespace capture_keys
+
+/// A strip's distance (`shank.r1_m` ...) for a capture: `option` when given, else the
+/// number under `key` in the capture's metadata, else nullopt. Throws InputError naming
+/// `file` and the key when the metadata's value is not a number.
+std::optional<double> capture_geometry(const std::optional<double>& option, const CsvMetadata& metadata,
+                                       std::string_view key, const std::string& file);
 
 /// One sample of all channels.
 struct CaptureFrame {
