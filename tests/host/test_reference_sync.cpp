@@ -238,6 +238,21 @@ TEST(SessionSync, PeriodEstimatedDespiteMissingPulses) {
     EXPECT_THROW(estimate_sync_period(two, "x"), InputError);
 }
 
+TEST(SessionSync, PeriodEstimateBearsALateFirstPulse) {
+    // 16 pulses at 4 Hz whose first edge left a loaded sender 5 ms late: the span from
+    // first to last start would be 0.13 % short per period, past align's 0.1 % check; the
+    // least-squares line through all starts is not.
+    std::vector<sy::Edge> edges;
+    for (int k = 0; k < 16; ++k) {
+        const double start = 1.0 + 0.25 * k + (k == 0 ? 0.005 : 0.0);
+        edges.push_back({start, true});
+        edges.push_back({1.0 + 0.25 * k + sy::pulse_width_s(std::uint32_t(k), 0.25), false});
+    }
+    const double period = estimate_sync_period(edges, "x");
+    std::printf("period from 16 pulses, the first 5 ms late: %.6f s (true 0.25)\n", period);
+    EXPECT_NEAR(period, 0.25, 0.25 * 0.5e-3);
+}
+
 TEST(ReferenceSync, C3dEventTimesOfARealFileAlign) {
     // The real Qualisys file with its EVENT group holding the train as a lab's system
     // stores sync pulses it saw on an event input: one label at each pulse start, another

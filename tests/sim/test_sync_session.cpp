@@ -303,7 +303,9 @@ TEST(SyncInput, LiveTriggerThroughLibgpiodIntoTheLoggerOnUsbAndDownloaded) {
               0)
         << log;
     const std::string dir = w + "/sessions/session-1";
-    ASSERT_EQ(run(bin + "/kinelog export " + dir + " --sync -o " + w + "/session_sync.csv", &log), 0) << log;
+    // The trigger's rate is known: a loaded sender's late edges would bias an estimate.
+    ASSERT_EQ(run(bin + "/kinelog export " + dir + " --sync --sync-period 0.25 -o " + w + "/session_sync.csv", &log), 0)
+        << log;
     const host::SyncEdges got = host::read_sync_edges_csv(w + "/session_sync.csv");
     const auto line = wired_changes(w + "/lines.csv", "KL1_SYNC");
     const host::SyncEdges sent = host::read_sync_edges_csv(w + "/sent.csv");

@@ -41,15 +41,28 @@ double estimate_sync_period(const std::vector<sync::Edge>& edges, const std::str
     std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2), sorted.end());
     const double median = sorted[sorted.size() / 2];
     if (!(median > 0.0)) throw InputError(name, 0, 0, "sync edges do not advance in time");
-    double periods = 0.0, span = 0.0;
-    for (double d : spacing) {
-        const double n = std::round(d / median);
-        if (n >= 1.0 && std::fabs(d / n - median) < 0.05 * median) {
-            periods += n;
-            span += d;
-        }
+    // Refined by a least-squares line through every pulse start against its place in
+    // whole periods: a sender's late edge (a loaded host) moves it by a fraction of its
+    // lateness over the number of pulses, where the span from first to last start would
+    // take it whole if it fell on an end.
+    std::vector<double> place{0.0};
+    for (double d : spacing) place.push_back(place.back() + std::max(1.0, std::round(d / median)));
+    const double n = static_cast<double>(starts.size());
+    double km = 0.0, tm = 0.0;
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+        km += place[i];
+        tm += starts[i];
     }
-    return periods > 0.0 ? span / periods : median;
+    km /= n;
+    tm /= n;
+    double skk = 0.0, skt = 0.0;
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+        skk += (place[i] - km) * (place[i] - km);
+        skt += (place[i] - km) * (starts[i] - tm);
+    }
+    const double fitted = skk > 0.0 ? skt / skk : median;
+    // A spacing far from whole periods (a garbled train) is the decoder's to report.
+    return std::fabs(fitted - median) < 0.05 * median ? fitted : median;
 }
 
 SyncEdges session_sync_edges(const DecodedSession& session, const SessionSyncOptions& options,

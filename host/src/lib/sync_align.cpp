@@ -128,7 +128,9 @@ SyncAlignment align_sync(const SyncEdges& session, const SyncEdges& reference,
     if (std::fabs(session.period_s - reference.period_s) > 1e-3 * reference.period_s) {
         throw InputError(session_name, 0, 0,
                          "sync.period_s " + fixed(session.period_s, 6) + " differs from the reference's " +
-                             fixed(reference.period_s, 6));
+                             fixed(reference.period_s, 6) +
+                             " by more than 0.1 %: not the same train's rate (if it is, give the "
+                             "trigger's period: `kinelog export --sync --sync-period S`)");
     }
     const auto sp = decode_sync_edges(session, session_name);
     const auto rp = decode_sync_edges(reference, reference_name);
