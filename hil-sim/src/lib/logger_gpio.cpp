@@ -43,13 +43,15 @@ void LoggerGpioWiring::plug_chip(UmockdevBridge& bridge, std::string chip_name) 
     chip_->any_client();
     chip_->on_change([this](const GpioLineChange& c) {
         // The handler's thread: only hand the change over; the bus thread owns the logger.
-        const auto monotonic_ns = static_cast<std::uint64_t>(std::llround(c.time_s * 1e9));
-        const WiredLineChange w{c.offset, kLineNames[c.offset < kLines ? c.offset : 0], c.level,
-                                bus_.virtual_ns_at(monotonic_ns)};
+        const WiredLineChange w = wired(c);
         std::lock_guard lock(mutex_);
         pending_.push_back(w);
-        all_.push_back(w);
     });
+}
+
+WiredLineChange LoggerGpioWiring::wired(const GpioLineChange& c) const {
+    const auto monotonic_ns = static_cast<std::uint64_t>(std::llround(c.time_s * 1e9));
+    return {c.offset, kLineNames[c.offset < kLines ? c.offset : 0], c.level, bus_.virtual_ns_at(monotonic_ns)};
 }
 
 LoggerGpioWiring::~LoggerGpioWiring() {
@@ -59,8 +61,10 @@ LoggerGpioWiring::~LoggerGpioWiring() {
 }
 
 std::vector<WiredLineChange> LoggerGpioWiring::changes() const {
-    std::lock_guard lock(mutex_);
-    return all_;
+    std::vector<WiredLineChange> out;
+    if (chip_)
+        for (const GpioLineChange& c : chip_->changes()) out.push_back(wired(c));
+    return out;
 }
 
 void LoggerGpioWiring::write_changes_csv(const std::string& path) const {

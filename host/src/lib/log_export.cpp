@@ -15,6 +15,13 @@ namespace kinelog::host {
 
 namespace lf = kinelog::logfmt;
 
+std::string fixed_label(const char* text, std::size_t size) {
+    std::string s;
+    for (std::size_t i = 0; i < size && text[i] != '\0'; ++i)
+        s += (text[i] >= 0x20 && text[i] < 0x7F) ? text[i] : '?';
+    return s;
+}
+
 std::string format_rtc(std::uint32_t unix_s, std::uint16_t ms) {
     if (unix_s == 0) return "unset";
     const std::time_t t = static_cast<std::time_t>(unix_s);
@@ -28,13 +35,6 @@ std::string format_rtc(std::uint32_t unix_s, std::uint16_t ms) {
 }
 
 namespace {
-
-std::string fixed_label(const char* text, std::size_t size) {
-    std::string s;
-    for (std::size_t i = 0; i < size && text[i] != '\0'; ++i)
-        s += (text[i] >= 0x20 && text[i] < 0x7F) ? text[i] : '?';
-    return s;
-}
 
 std::string end_text(const DecodedSession& s) {
     if (!s.have_end) return "none (truncated, not yet sealed)";

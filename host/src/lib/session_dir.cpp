@@ -22,13 +22,6 @@ using nlohmann::json;
 
 namespace {
 
-std::string printable(const char* text, std::size_t size) {
-    std::string s;
-    for (std::size_t i = 0; i < size && text[i] != '\0'; ++i)
-        s += (text[i] >= 0x20 && text[i] < 0x7F) ? text[i] : '?';
-    return s;
-}
-
 std::string number_text(double v) {
     std::string s;
     append_number(s, v);
@@ -71,10 +64,10 @@ SessionMetadata metadata_of(const DecodedSession& s, const std::string& source) 
     if (s.have_start) {
         m.start_utc = format_rtc(s.start.rtc_start_unix_s, s.start.rtc_start_ms);
         m.leg = s.start.leg == static_cast<std::uint8_t>(lf::Leg::left) ? "left" : "right";
-        m.subject = printable(s.start.subject, lf::kSubjectLabelSize);
+        m.subject = fixed_label(s.start.subject, lf::kSubjectLabelSize);
         m.shank = {static_cast<double>(s.start.shank_r1_m), static_cast<double>(s.start.shank_r2_m)};
         m.thigh = {static_cast<double>(s.start.thigh_r1_m), static_cast<double>(s.start.thigh_r2_m)};
-        m.firmware = printable(s.start.firmware_version, lf::kFirmwareVersionSize);
+        m.firmware = fixed_label(s.start.firmware_version, lf::kFirmwareVersionSize);
         static constexpr char kHex[] = "0123456789abcdef";
         for (std::uint8_t b : s.start.board_id) {
             m.board_id += kHex[b >> 4];

@@ -47,20 +47,8 @@ double estimate_sync_period(const std::vector<sync::Edge>& edges, const std::str
     // take it whole if it fell on an end.
     std::vector<double> place{0.0};
     for (double d : spacing) place.push_back(place.back() + std::max(1.0, std::round(d / median)));
-    const double n = static_cast<double>(starts.size());
-    double km = 0.0, tm = 0.0;
-    for (std::size_t i = 0; i < starts.size(); ++i) {
-        km += place[i];
-        tm += starts[i];
-    }
-    km /= n;
-    tm /= n;
-    double skk = 0.0, skt = 0.0;
-    for (std::size_t i = 0; i < starts.size(); ++i) {
-        skk += (place[i] - km) * (place[i] - km);
-        skt += (place[i] - km) * (starts[i] - tm);
-    }
-    const double fitted = skk > 0.0 ? skt / skk : median;
+    const LineFit line = fit_line(place, starts);
+    const double fitted = line.sxx > 0.0 ? line.slope : median;
     // A spacing far from whole periods (a garbled train) is the decoder's to report.
     return std::fabs(fitted - median) < 0.05 * median ? fitted : median;
 }

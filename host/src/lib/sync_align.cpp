@@ -122,6 +122,31 @@ std::vector<sync::Pulse> decode_sync_edges(const SyncEdges& e, const std::string
     return pulses;
 }
 
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y) {
+    LineFit f;
+    const double n = static_cast<double>(x.size());
+    if (x.empty() || x.size() != y.size()) return f;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        f.x_mean += x[i];
+        f.y_mean += y[i];
+    }
+    f.x_mean /= n;
+    f.y_mean /= n;
+    double sxy = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        f.sxx += (x[i] - f.x_mean) * (x[i] - f.x_mean);
+        sxy += (x[i] - f.x_mean) * (y[i] - f.y_mean);
+    }
+    if (!(f.sxx > 0)) return f;
+    f.slope = sxy / f.sxx;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        const double r = y[i] - (f.y_mean + f.slope * (x[i] - f.x_mean));
+        f.ssr += r * r;
+        f.residual_max = std::max(f.residual_max, std::fabs(r));
+    }
+    return f;
+}
+
 SyncAlignment align_sync(const SyncEdges& session, const SyncEdges& reference,
                          const AlignOptions& options, const std::string& session_name,
                          const std::string& reference_name) {
@@ -156,28 +181,11 @@ SyncAlignment align_sync(const SyncEdges& session, const SyncEdges& reference,
                              std::to_string(rp.size()) + " decoded); at least " +
                              std::to_string(need) + " are needed to fit offset and drift");
     }
-    // Least squares y = c + b (x - xm), centred for conditioning.
+    const LineFit line = fit_line(xs, ys);
+    if (!(line.sxx > 0)) throw InputError(session_name, 0, 0, "shared sync pulses span no time");
     const double n = static_cast<double>(xs.size());
-    double xm = 0, ym = 0;
-    for (std::size_t i = 0; i < xs.size(); ++i) {
-        xm += xs[i];
-        ym += ys[i];
-    }
-    xm /= n;
-    ym /= n;
-    double sxx = 0, sxy = 0;
-    for (std::size_t i = 0; i < xs.size(); ++i) {
-        sxx += (xs[i] - xm) * (xs[i] - xm);
-        sxy += (xs[i] - xm) * (ys[i] - ym);
-    }
-    if (!(sxx > 0)) throw InputError(session_name, 0, 0, "shared sync pulses span no time");
-    const double b = sxy / sxx;
-    double ssr = 0, rmax = 0;
-    for (std::size_t i = 0; i < xs.size(); ++i) {
-        const double r = ys[i] - (ym + b * (xs[i] - xm));
-        ssr += r * r;
-        rmax = std::max(rmax, std::fabs(r));
-    }
+    const double b = line.slope, xm = line.x_mean, ym = line.y_mean, sxx = line.sxx, ssr = line.ssr,
+                 rmax = line.residual_max;
     const double s2 = ssr / (n - 2.0);
     a.drift_ppm = (b - 1.0) * 1e6;
     a.drift_sd_ppm = std::sqrt(s2 / sxx) * 1e6;

@@ -64,12 +64,13 @@ public:
     void write_changes_csv(const std::string& path) const;
 
 private:
+    WiredLineChange wired(const GpioLineChange& change) const;
+
     SimUsbLogger& logger_;
     UsbBus& bus_;
     std::unique_ptr<EmulatedGpioChip> chip_;
     mutable std::mutex mutex_;
     std::vector<WiredLineChange> pending_;  // seen by the chip, not yet given to the logger
-    std::vector<WiredLineChange> all_;
     bool button_pressed_ = false;
 };
 

@@ -17,6 +17,9 @@ struct Calibration;  // kinelog/host/calibration.hpp
 
 /// "2026-12-13T14:00:00.000Z", or "unset" when the RTC was not set.
 std::string format_rtc(std::uint32_t unix_s, std::uint16_t ms);
+/// A fixed-size label field of the log (subject, firmware version) as text: up to the
+/// first NUL, anything not printable ASCII shown as '?'.
+std::string fixed_label(const char* text, std::size_t size);
 
 /// The listing: one line per session, then every problem, sector by sector.
 void print_sessions(std::ostream& out, const DecodedLog& log, const std::string& image_name);

@@ -64,6 +64,17 @@ struct SyncAlignment {
     }
 };
 
+/// The least-squares line y = y_mean + slope (x - x_mean), centred for conditioning, with
+/// what its uncertainty and residuals need. `sxx` is 0 when x spans nothing (slope 0).
+struct LineFit {
+    double slope = 0.0;
+    double x_mean = 0.0, y_mean = 0.0;
+    double sxx = 0.0;           // sum of (x - x_mean)^2
+    double ssr = 0.0;           // sum of squared residuals
+    double residual_max = 0.0;  // largest |residual|
+};
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
+
 /// Matches the pulses of both recordings by their place in the code and fits offset and
 /// drift by least squares over the active edges. InputError when a train does not
 /// decode, the periods differ, too few pulses are shared, or a residual is too large.
