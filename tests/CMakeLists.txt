@@ -10,9 +10,22 @@
 #   bench/     the kinematics benchmark (support/: a helper it shares with tests/host)
 # board, fwapp, host and sim are GoogleTest executables; fwapp, host and sim drive the simulator.
 include(GoogleTest)
-# The checks that need Debian's numpy/scipy (golden vectors, the report's numbers, the .mat)
-# run this interpreter, not whichever python3 comes first on the PATH.
+# kinelog_add_cli_test (exit status and output both) and kinelog_add_skipped_tests (a test
+# whose tool is missing: a configure error with KINELOG_REQUIRE_ALL_TESTS, else a skip).
+include(KinelogCliTest)
+# The checks that need Debian's numpy/scipy (golden vectors, the report's numbers, the .mat,
+# the kinematics benchmark's peer run) run this interpreter, not whichever python3 comes
+# first on the PATH; KINELOG_NUMPY_SCIPY says whether it imports both.
 find_program(KINELOG_DEBIAN_PYTHON3 python3 HINTS /usr/bin NO_DEFAULT_PATH)
+set(KINELOG_NUMPY_SCIPY FALSE)
+if(KINELOG_DEBIAN_PYTHON3)
+    execute_process(COMMAND ${KINELOG_DEBIAN_PYTHON3} -c "import numpy, scipy.signal, scipy.io"
+                    RESULT_VARIABLE numpy_scipy_status OUTPUT_QUIET ERROR_QUIET)
+    if(numpy_scipy_status EQUAL 0)
+        set(KINELOG_NUMPY_SCIPY TRUE)
+    endif()
+endif()
+set(KINELOG_NUMPY_SCIPY_MISSING "/usr/bin/python3 with numpy and scipy not found (python3-numpy, python3-scipy)")
 
 # A GoogleTest executable of SOURCES, every test a ctest; the tests find the programs
 # this build made and the recordings beside the clone.

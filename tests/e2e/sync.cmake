@@ -3,50 +3,58 @@ set(KINELOG_SYNC_TEST_DIR ${CMAKE_BINARY_DIR}/sync-tests)
 file(MAKE_DIRECTORY ${KINELOG_SYNC_TEST_DIR})
 set(KINELOG_SCENARIOS ${KINELOG_ROOT}/tests/e2e/scenarios)
 
-add_test(NAME sync.bench_scenario_simulated
-         COMMAND kinelog-sim bench ${KINELOG_SCENARIOS}/sync_session.bench)
-set_tests_properties(sync.bench_scenario_simulated PROPERTIES LABELS "sim;sync" TIMEOUT 60
-    PASS_REGULAR_EXPRESSION "PASS sync-timing 5.0 us: session [0-9]+: 20 of 20 pulses shared.*5 checks, 0 failed \\(simulated logger\\)")
+kinelog_add_cli_test(NAME sync.bench_scenario_simulated
+         COMMAND kinelog-sim bench ${KINELOG_SCENARIOS}/sync_session.bench
+         EXPECT_EXIT 0
+         EXPECT_OUTPUT "PASS sync-timing 5.0 us: session [0-9]+: 20 of 20 pulses shared.*5 checks, 0 failed \\(simulated logger\\)")
+set_tests_properties(sync.bench_scenario_simulated PROPERTIES LABELS "sim;sync" TIMEOUT 60)
 
 # A check that does not hold must fail the run (the bench can fail).
 file(WRITE ${KINELOG_SYNC_TEST_DIR}/wrong_count.bench
      "press\nwait 1\nsync 5 3\nwait 0.5\npress\nwait 0.5\ndownload\nexpect sync-edges 31\n")
-add_test(NAME sync.bench_failing_check_fails
-         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/wrong_count.bench)
-set_tests_properties(sync.bench_failing_check_fails PROPERTIES LABELS "sim;sync" WILL_FAIL TRUE)
-add_test(NAME sync.bench_failing_check_says_what
-         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/wrong_count.bench)
-set_tests_properties(sync.bench_failing_check_says_what PROPERTIES LABELS "sim;sync"
-    PASS_REGULAR_EXPRESSION "FAIL sync-edges 31: session 1: 30 SYNC edges")
+kinelog_add_cli_test(NAME sync.bench_failing_check_fails
+         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/wrong_count.bench
+         EXPECT_EXIT 1 EXPECT_OUTPUT "checks, 1 failed \\(simulated logger\\)")
+set_tests_properties(sync.bench_failing_check_fails PROPERTIES LABELS "sim;sync")
+kinelog_add_cli_test(NAME sync.bench_failing_check_says_what
+         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/wrong_count.bench
+         EXPECT_EXIT 1
+         EXPECT_OUTPUT "FAIL sync-edges 31: session 1: 30 SYNC edges")
+set_tests_properties(sync.bench_failing_check_says_what PROPERTIES LABELS "sim;sync")
 
 file(WRITE ${KINELOG_SYNC_TEST_DIR}/bad_step.bench "press\nsnyc 5 3\ndownload\n")
-add_test(NAME sync.bench_rejects_an_unknown_step
-         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/bad_step.bench)
-set_tests_properties(sync.bench_rejects_an_unknown_step PROPERTIES LABELS "sim;sync"
-    PASS_REGULAR_EXPRESSION "bad_step.bench:2:1: unknown step 'snyc'")
+kinelog_add_cli_test(NAME sync.bench_rejects_an_unknown_step
+         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/bad_step.bench
+         EXPECT_EXIT 1
+         EXPECT_OUTPUT "bad_step.bench:2:1: unknown step 'snyc'")
+set_tests_properties(sync.bench_rejects_an_unknown_step PROPERTIES LABELS "sim;sync")
 file(WRITE ${KINELOG_SYNC_TEST_DIR}/short_train.bench "sync 5 1\ndownload\n")
-add_test(NAME sync.bench_rejects_a_train_too_short_to_place
-         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/short_train.bench)
-set_tests_properties(sync.bench_rejects_a_train_too_short_to_place PROPERTIES LABELS "sim;sync"
-    PASS_REGULAR_EXPRESSION "short_train.bench:1:1: sync: .*fewer than 10 pulses")
+kinelog_add_cli_test(NAME sync.bench_rejects_a_train_too_short_to_place
+         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/short_train.bench
+         EXPECT_EXIT 1
+         EXPECT_OUTPUT "short_train.bench:1:1: sync: .*fewer than 10 pulses")
+set_tests_properties(sync.bench_rejects_a_train_too_short_to_place PROPERTIES LABELS "sim;sync")
 file(WRITE ${KINELOG_SYNC_TEST_DIR}/no_download.bench "press\nwait 1\n")
-add_test(NAME sync.bench_rejects_a_scenario_without_download
-         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/no_download.bench)
-set_tests_properties(sync.bench_rejects_a_scenario_without_download PROPERTIES LABELS "sim;sync"
-    PASS_REGULAR_EXPRESSION "no 'download' step")
+kinelog_add_cli_test(NAME sync.bench_rejects_a_scenario_without_download
+         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/no_download.bench
+         EXPECT_EXIT 1
+         EXPECT_OUTPUT "no 'download' step")
+set_tests_properties(sync.bench_rejects_a_scenario_without_download PROPERTIES LABELS "sim;sync")
 
 # One scenario file, both modes. The real-bench mode drives its pins through libgpiod
 # (host/gpio_trigger.hpp, as on a bench) into an emulated gpiochip wired to the simulated
 # logger, and downloads with `kinelog download` over the emulated USB bus.
-add_test(NAME sync.bench_live_scenario_simulated
-         COMMAND kinelog-sim bench ${KINELOG_SCENARIOS}/live_session.bench)
-set_tests_properties(sync.bench_live_scenario_simulated PROPERTIES LABELS "sim;sync" TIMEOUT 60
-    PASS_REGULAR_EXPRESSION "PASS sync-edges 32.*5 checks, 0 failed \\(simulated logger\\)")
+kinelog_add_cli_test(NAME sync.bench_live_scenario_simulated
+         COMMAND kinelog-sim bench ${KINELOG_SCENARIOS}/live_session.bench
+         EXPECT_EXIT 0
+         EXPECT_OUTPUT "PASS sync-edges 32.*5 checks, 0 failed \\(simulated logger\\)")
+set_tests_properties(sync.bench_live_scenario_simulated PROPERTIES LABELS "sim;sync" TIMEOUT 60)
 file(MAKE_DIRECTORY ${KINELOG_SYNC_TEST_DIR}/real-mode)
-add_test(NAME sync.bench_live_scenario_real_mode_on_the_wired_simulator
+kinelog_add_cli_test(NAME sync.bench_live_scenario_real_mode_on_the_wired_simulator
          COMMAND kinelog-sim attach --gpiochip gpiochip0 --
                  $<TARGET_FILE:kinelog-sim> bench --real --chip gpiochip0 --kinelog $<TARGET_FILE:kinelog>
-                 --work-dir ${KINELOG_SYNC_TEST_DIR}/real-mode ${KINELOG_SCENARIOS}/live_session.bench)
+                 --work-dir ${KINELOG_SYNC_TEST_DIR}/real-mode ${KINELOG_SCENARIOS}/live_session.bench
+         EXPECT_EXIT 0
+         EXPECT_OUTPUT "PASS sync-timing 5000.0 us: session 1: 16 of 16 pulses shared.*5 checks, 0 failed \\(real logger\\)")
 set_tests_properties(sync.bench_live_scenario_real_mode_on_the_wired_simulator PROPERTIES
-    LABELS "sim;sync;usb" TIMEOUT 120
-    PASS_REGULAR_EXPRESSION "PASS sync-timing 5000.0 us: session 1: 16 of 16 pulses shared.*5 checks, 0 failed \\(real logger\\)")
+    LABELS "sim;sync;usb" TIMEOUT 120)

@@ -35,12 +35,11 @@ add_test(NAME firmware.fault_record.qemu
 add_test(NAME firmware.bench.frame_cost
     COMMAND ${CMAKE_COMMAND} -DQEMU=${KINELOG_QEMU_ARM} -DELF=${fw_dir}/kinelog-bench.elf
             -DMODE=bench -DMAX_LOAD_PERCENT=1 -P ${fw_scripts}/run_qemu.cmake)
-# ... and the check itself: with a 0 % limit it must fail, saying so.
-add_test(NAME firmware.bench.lowered_limit_fails
+# ... and the check itself: with a 0 % limit it must fail (cmake -P's status 1), saying so.
+kinelog_add_cli_test(NAME firmware.bench.lowered_limit_fails
     COMMAND ${CMAKE_COMMAND} -DQEMU=${KINELOG_QEMU_ARM} -DELF=${fw_dir}/kinelog-bench.elf
-            -DMODE=bench -DMAX_LOAD_PERCENT=0 -P ${fw_scripts}/run_qemu.cmake)
-set_tests_properties(firmware.bench.lowered_limit_fails PROPERTIES
-    PASS_REGULAR_EXPRESSION "over the CPU budget: [0-9]+ ppm >= 0 ppm")
+            -DMODE=bench -DMAX_LOAD_PERCENT=0 -P ${fw_scripts}/run_qemu.cmake
+    EXPECT_EXIT 1 EXPECT_OUTPUT "over the CPU budget: [0-9]+ ppm >= 0 ppm")
 set_tests_properties(firmware.selftest.qemu firmware.selftest.mutant_fails firmware.fault_record.qemu
     firmware.bench.frame_cost firmware.bench.lowered_limit_fails PROPERTIES LABELS "firmware;qemu" TIMEOUT 120)
 

@@ -16,23 +16,25 @@ set_tests_properties(sim.synth_capture PROPERTIES FIXTURES_SETUP sim_capture LAB
 # A speed figure of the optimised build only: under the sanitizers the same run is many
 # times slower and says nothing about the product.
 if(NOT KINELOG_SANITIZE)
-    add_test(NAME sim.record_24h_under_60s
+    kinelog_add_cli_test(NAME sim.record_24h_under_60s
              COMMAND kinelog-sim record --capture ${KINELOG_SIM_TEST_DIR}/synth600.csv
-                     --flash ${KINELOG_SIM_TEST_DIR}/day.img --loop --duration 86400)
+                     --flash ${KINELOG_SIM_TEST_DIR}/day.img --loop --duration 86400
+             EXPECT_EXIT 0
+             EXPECT_OUTPUT "86400\\.0 s virtual in [0-9.]+ s.*frames logged 86[0-9][0-9][0-9][0-9][0-9], faults 0")
     set_tests_properties(sim.record_24h_under_60s PROPERTIES
-        FIXTURES_REQUIRED sim_capture TIMEOUT 60 LABELS "sim;benchmark"
-        PASS_REGULAR_EXPRESSION "86400\\.0 s virtual in [0-9.]+ s.*frames logged 86[0-9][0-9][0-9][0-9][0-9], faults 0")
+        FIXTURES_REQUIRED sim_capture TIMEOUT 60 LABELS "sim;benchmark")
 endif()
 
-add_test(NAME sim.record_rejects_unknown_chip
+# Status 1: record's bad inputs, --chip's value among them, are 1 (docs/cli.md).
+kinelog_add_cli_test(NAME sim.record_rejects_unknown_chip
          COMMAND kinelog-sim record --capture ${KINELOG_SIM_TEST_DIR}/synth600.csv
-                 --flash ${KINELOG_SIM_TEST_DIR}/x.img --chip at25sf)
+                 --flash ${KINELOG_SIM_TEST_DIR}/x.img --chip at25sf
+         EXPECT_EXIT 1 EXPECT_OUTPUT "--chip: unknown chip 'at25sf'")
 set_tests_properties(sim.record_rejects_unknown_chip PROPERTIES
-    FIXTURES_REQUIRED sim_capture LABELS "sim" WILL_FAIL FALSE
-    PASS_REGULAR_EXPRESSION "--chip: unknown chip 'at25sf'")
+    FIXTURES_REQUIRED sim_capture LABELS "sim")
 
-add_test(NAME sim.record_names_a_missing_capture
+kinelog_add_cli_test(NAME sim.record_names_a_missing_capture
          COMMAND kinelog-sim record --capture ${KINELOG_SIM_TEST_DIR}/no-such.csv
-                 --flash ${KINELOG_SIM_TEST_DIR}/x.img)
-set_tests_properties(sim.record_names_a_missing_capture PROPERTIES
-    LABELS "sim" PASS_REGULAR_EXPRESSION "no-such\\.csv")
+                 --flash ${KINELOG_SIM_TEST_DIR}/x.img
+         EXPECT_EXIT 1 EXPECT_OUTPUT "no-such\\.csv")
+set_tests_properties(sim.record_names_a_missing_capture PROPERTIES LABELS "sim")

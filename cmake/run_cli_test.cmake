@@ -1,0 +1,41 @@
+# cmake -DEXPECT_EXIT=n [-DEXPECT_OUTPUT=regex] -P run_cli_test.cmake -- PROGRAM ARGS...
+# Runs PROGRAM ARGS, prints what it printed (stdout and stderr in the order written), and
+# fails unless its exit status is n and, when EXPECT_OUTPUT is given, that output matches
+# the regular expression (CMake's syntax; '.' matches a newline too). See KinelogCliTest.cmake.
+if(NOT DEFINED EXPECT_EXIT)
+    message(FATAL_ERROR "run_cli_test.cmake: EXPECT_EXIT is not set")
+endif()
+set(command)
+set(after_separator FALSE)
+math(EXPR last "${CMAKE_ARGC} - 1")
+foreach(i RANGE ${last})
+    if(after_separator)
+        list(APPEND command "${CMAKE_ARGV${i}}")
+    elseif("${CMAKE_ARGV${i}}" STREQUAL "--")
+        set(after_separator TRUE)
+    endif()
+endforeach()
+if(NOT command)
+    message(FATAL_ERROR "run_cli_test.cmake: no command after --")
+endif()
+
+execute_process(COMMAND ${command} RESULT_VARIABLE status OUTPUT_VARIABLE output ERROR_VARIABLE output)
+# The program's output as it printed it (on stderr, where ctest records it as well).
+message("${output}")
+
+set(failures)
+if(NOT "${status}" STREQUAL "${EXPECT_EXIT}")
+    list(APPEND failures "exit status ${status}, expected ${EXPECT_EXIT}")
+endif()
+if(DEFINED EXPECT_OUTPUT AND NOT output MATCHES "${EXPECT_OUTPUT}")
+    list(APPEND failures "the output does not match '${EXPECT_OUTPUT}'")
+endif()
+if(failures)
+    list(JOIN failures "; " failures)
+    message(FATAL_ERROR "FAIL: ${failures}")
+endif()
+if(DEFINED EXPECT_OUTPUT)
+    message("ok: exit status ${status}, the output matches '${EXPECT_OUTPUT}'")
+else()
+    message("ok: exit status ${status}")
+endif()
