@@ -14,8 +14,8 @@ packages=(
   libusb-1.0-0-dev libgpiod-dev gpiod libeigen3-dev libcli11-dev nlohmann-json3-dev libmatio-dev
   # device emulation for tests
   umockdev libumockdev-dev
-  # tests, golden vectors, fuzzing
-  googletest libgtest-dev libgmock-dev libbenchmark-dev python3-scipy python3-numpy
+  # tests, golden vectors, fuzzing; script(1) gives the progress test a terminal
+  googletest libgtest-dev libgmock-dev libbenchmark-dev python3-scipy python3-numpy bsdutils
   # report figures, and opening the report in a headless browser in tests
   gnuplot-nox chromium
 )

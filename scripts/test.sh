@@ -19,8 +19,10 @@ echo "== format: every C/C++ source follows .clang-format"
 export CMAKE_C_COMPILER_LAUNCHER=ccache CMAKE_CXX_COMPILER_LAUNCHER=ccache
 export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=true
 
+# Every test must run here: a tool some test needs (numpy/scipy, chromium, script(1)) missing
+# fails the configure instead of skipping the test (docs/testing.md, "Missing tools").
 echo "== build: default preset"
-cmake --preset default
+cmake --preset default -DKINELOG_REQUIRE_ALL_TESTS=ON
 cmake --build --preset default -j "$jobs"
 echo "== build: host-only preset (the host tool without simulator, tests or firmware)"
 started=$SECONDS
@@ -42,7 +44,7 @@ echo "== test: default preset"
 ctest --preset default -j "$jobs"
 
 echo "== build: asan preset (host + simulator under ASan/UBSan)"
-cmake --preset asan
+cmake --preset asan -DKINELOG_REQUIRE_ALL_TESTS=ON
 cmake --build --preset asan -j "$jobs"
 echo "== test: asan preset"
 ctest --preset asan -j "$jobs"

@@ -10,26 +10,29 @@ add_test(NAME report.session_fixture
     COMMAND ${report_scripts}/make_session_report.sh $<TARGET_FILE_DIR:kinelog> ${report_dir})
 set_tests_properties(report.session_fixture PROPERTIES FIXTURES_SETUP report_session TIMEOUT 120)
 
-if(KINELOG_CHROMIUM AND KINELOG_DEBIAN_PYTHON3)
+if(NOT KINELOG_CHROMIUM OR NOT KINELOG_DEBIAN_PYTHON3)
+    kinelog_add_skipped_tests(REASON "chromium or /usr/bin/python3 not found (chromium, python3)"
+        TESTS report.chromium.figures_render report.chromium.damaged_figure_fails)
+else()
     add_test(NAME report.chromium.figures_render
         COMMAND ${KINELOG_DEBIAN_PYTHON3} ${report_scripts}/check_report_renders.py
                 ${report_dir}/session/report.html --screenshot ${report_dir}/report-screenshot.png
                 --chromium ${KINELOG_CHROMIUM})
-    add_test(NAME report.chromium.damaged_figure_fails
+    # The check sees a damaged figure: the page's own render check says so, not a failure
+    # to start the browser or to find the report.
+    kinelog_add_cli_test(NAME report.chromium.damaged_figure_fails
         COMMAND ${KINELOG_DEBIAN_PYTHON3} ${report_scripts}/check_report_renders.py
                 ${report_dir}/session/report.html --screenshot ${report_dir}/damaged-screenshot.png
-                --chromium ${KINELOG_CHROMIUM} --corrupt-figure)
-    set_tests_properties(report.chromium.damaged_figure_fails PROPERTIES WILL_FAIL TRUE)
+                --chromium ${KINELOG_CHROMIUM} --corrupt-figure
+        EXPECT_EXIT 1 EXPECT_OUTPUT "FAILED: status failed.*figures rendered: NOT ALL")
     set_tests_properties(report.chromium.figures_render report.chromium.damaged_figure_fails PROPERTIES
         FIXTURES_REQUIRED report_session TIMEOUT 180 RESOURCE_LOCK chromium)
-else()
-    # Not silently skipped: without the browser the check cannot run, and says so.
-    add_test(NAME report.chromium.figures_render
-        COMMAND ${CMAKE_COMMAND} -E echo "chromium or /usr/bin/python3 not found: run scripts/setup.sh")
-    set_tests_properties(report.chromium.figures_render PROPERTIES WILL_FAIL TRUE)
 endif()
 
-if(KINELOG_DEBIAN_PYTHON3)
+if(NOT KINELOG_NUMPY_SCIPY)
+    kinelog_add_skipped_tests(REASON "${KINELOG_NUMPY_SCIPY_MISSING}"
+        TESTS report.numbers_equal_compare export.mat.scipy_loadmat)
+else()
     add_test(NAME report.numbers_equal_compare
         COMMAND ${KINELOG_DEBIAN_PYTHON3} ${report_scripts}/check_report_numbers.py $<TARGET_FILE:kinelog>
                 ${report_dir}/session/report.html ${report_dir}/session/reference.csv
@@ -40,4 +43,3 @@ if(KINELOG_DEBIAN_PYTHON3)
     set_tests_properties(report.numbers_equal_compare export.mat.scipy_loadmat PROPERTIES
         FIXTURES_REQUIRED report_session)
 endif()
-

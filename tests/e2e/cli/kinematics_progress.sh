@@ -2,12 +2,15 @@
 # Progress of `kinelog kinematics` on a long session (a 10-minute walk recorded by the
 # simulated logger, in a session directory): with stderr not a terminal, one line per
 # stage, in order, and no carriage returns; with -q, none of them (the summary stays);
-# on a terminal (through script(1), when present), each stage's line rewritten with its
-# percent, ending at 100 %, and no more rewrites than the rate limit allows.
-# Usage: kinematics_progress.sh BIN_DIR OUT_DIR
+# on a terminal (through script(1)), each stage's line rewritten with its percent, ending
+# at 100 %, and no more rewrites than the rate limit allows.
+# Usage: kinematics_progress.sh BIN_DIR OUT_DIR SCRIPT
+# SCRIPT is script(1)'s path; empty: the terminal part is skipped, and after the other parts
+# pass the exit status is 77 (ctest's SKIP_RETURN_CODE), so the skip shows.
 set -euo pipefail
 bin=$1
 out=$2
+script=${3-}
 rm -rf "$out"
 mkdir -p "$out"
 fail() { echo "FAIL: $*"; exit 1; }
@@ -44,21 +47,23 @@ grep -q "^kinematics: $frames frames at" "$out/log.txt" || fail "no summary of $
 grep -q "^kinematics: $frames frames at" "$out/quiet.txt" || fail "-q lost the summary"
 
 # 3. A terminal: rewritten lines with percentages, rate-limited.
-if command -v script >/dev/null; then
-    start=$(date +%s.%N)
-    script -qec "'$bin/kinelog' kinematics '$dir' -o '$out/tty-kinematics.csv'" /dev/null >"$out/tty.txt"
-    end=$(date +%s.%N)
-    tr '\r' '\n' < "$out/tty.txt" > "$out/tty-lines.txt"
-    for s in "${stages[@]:1}"; do
-        grep -a -q "^kinematics: .*$s.* 100% *$" "$out/tty-lines.txt" ||
-            fail "terminal: stage '$s' does not reach 100%"
-    done
-    rewrites=$(tr -cd '\r' < "$out/tty.txt" | wc -c)
-    # Each stage draws its line when it starts and when it ends; in between at most four
-    # times a second; the terminal adds one carriage return to every newline.
-    limit=$(awk -v a="$start" -v b="$end" -v n="${#stages[@]}" 'BEGIN { printf "%d", 3 * n + 2 + 4 * (b - a) + 1 }')
-    echo "terminal: $rewrites carriage returns in $(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }') s (limit $limit)"
-    [ "$rewrites" -le "$limit" ] || fail "terminal: $rewrites rewrites exceed the rate limit ($limit)"
-    cmp -s "$out/tty-kinematics.csv" "$dir/kinematics.csv" || fail "the output differs with progress on a terminal"
+if [ -z "$script" ]; then
+    echo "SKIPPED: the terminal part (no script(1); Debian's bsdutils)"
+    exit 77
 fi
+start=$(date +%s.%N)
+"$script" -qec "'$bin/kinelog' kinematics '$dir' -o '$out/tty-kinematics.csv'" /dev/null >"$out/tty.txt"
+end=$(date +%s.%N)
+tr '\r' '\n' < "$out/tty.txt" > "$out/tty-lines.txt"
+for s in "${stages[@]:1}"; do
+    grep -a -q "^kinematics: .*$s.* 100% *$" "$out/tty-lines.txt" ||
+        fail "terminal: stage '$s' does not reach 100%"
+done
+rewrites=$(tr -cd '\r' < "$out/tty.txt" | wc -c)
+# Each stage draws its line when it starts and when it ends; in between at most four
+# times a second; the terminal adds one carriage return to every newline.
+limit=$(awk -v a="$start" -v b="$end" -v n="${#stages[@]}" 'BEGIN { printf "%d", 3 * n + 2 + 4 * (b - a) + 1 }')
+echo "terminal: $rewrites carriage returns in $(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }') s (limit $limit)"
+[ "$rewrites" -le "$limit" ] || fail "terminal: $rewrites rewrites exceed the rate limit ($limit)"
+cmp -s "$out/tty-kinematics.csv" "$dir/kinematics.csv" || fail "the output differs with progress on a terminal"
 echo "ok"
