@@ -1,7 +1,16 @@
-# The kinematics benchmark (built by the default preset, run by hand: see docs/kinematics.md).
+# The kinematics benchmark (built by the default preset, timed by hand: see docs/kinematics.md).
 add_executable(kinelog-bench-kinematics ${KINELOG_ROOT}/tests/bench/bench_kinematics.cpp)
 target_link_libraries(kinelog-bench-kinematics PRIVATE kinelog_host_analysis kinelog_sim kinelog_warnings)
 target_compile_definitions(kinelog-bench-kinematics PRIVATE KINELOG_BENCH_DIR="${KINELOG_ROOT}/tests/bench"
                            KINELOG_SHARED_DATA="${KINELOG_SHARED_DATA}")
 # A short run proves the program works without timing anything.
 add_test(NAME kinematics.bench.smoke COMMAND kinelog-bench-kinematics --hours 0.05 --no-numpy)
+# The numpy/scipy peer on the same short recording: the checksums (mean shank angle) must
+# be equal, the speed ratio is printed, not judged (it would depend on the machine's load).
+if(NOT KINELOG_NUMPY_SCIPY)
+    kinelog_add_skipped_tests(REASON "${KINELOG_NUMPY_SCIPY_MISSING}" TESTS kinematics.bench.numpy_checksum)
+else()
+    kinelog_add_cli_test(NAME kinematics.bench.numpy_checksum
+        COMMAND kinelog-bench-kinematics --hours 0.05 --no-speed-limit
+        EXPECT_EXIT 0 EXPECT_OUTPUT "checksum \\(mean shank angle\\): double [-+.0-9e]+, numpy/scipy [-+.0-9e]+, difference [-+.0-9e]+ rad \\(limit [-+.0-9e]+\\): ok")
+endif()

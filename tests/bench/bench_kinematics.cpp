@@ -6,10 +6,13 @@
 // The recording: a realistic walk of the simulator's generator at 4.6 km/h
 // (tests/support/generated_walk.hpp): its first 10 s (standing, the start, walking) once,
 // then 75 whole strides (about 100 s) of walking replayed to the length asked, so the
-// frames cost a copy and the timing is the pipeline's. Not a unit test: run it by hand.
+// frames cost a copy and the timing is the pipeline's. Not a unit test: run it by hand
+// (ctest runs it on a short recording: without numpy, and with numpy for the checksum only).
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -72,8 +75,8 @@ double peak_rss_mib() {
 }
 
 template <class T>
-void run(const char* type, const std::vector<CaptureFrame>& chunk, std::size_t total,
-         const SessionSetup& setup, double& fps_out) {
+double run(const char* type, const std::vector<CaptureFrame>& chunk, std::size_t total,
+           const SessionSetup& setup, double& fps_out) {
     ReplaySource src(chunk, total);
     const dsp::Sos<T> sos = design_low_pass<T>(LowPass{}, kRateHz);
     BlockZeroPhaseStage<T> stage(sos, 4096);
@@ -88,6 +91,7 @@ void run(const char* type, const std::vector<CaptureFrame>& chunk, std::size_t t
         type, fps_out, total, s, sink.frames, sink.sum / static_cast<double>(sink.frames),
         peak_rss_mib());
     std::fflush(stdout);
+    return sink.sum / static_cast<double>(sink.frames);
 }
 
 }  // namespace
@@ -95,17 +99,26 @@ void run(const char* type, const std::vector<CaptureFrame>& chunk, std::size_t t
 int main(int argc, char** argv) {
     double hours = 24.0;
     bool numpy = true;
+    bool speed_limit = true;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--hours" && i + 1 < argc) {
             hours = std::atof(argv[++i]);
         } else if (a == "--no-numpy") {
             numpy = false;
+        } else if (a == "--no-speed-limit") {
+            speed_limit = false;
         } else {
             std::fprintf(stderr,
-                         "usage: %s [--hours H] [--no-numpy]\n"
-                         "  --hours H    length of the simulated recording (default 24)\n"
-                         "  --no-numpy   skip the numpy/scipy peer run\n",
+                         "usage: %s [--hours H] [--no-numpy] [--no-speed-limit]\n"
+                         "  --hours H          length of the simulated recording (default 24)\n"
+                         "  --no-numpy         skip the numpy/scipy peer run\n"
+                         "  --no-speed-limit   print the speed ratio to numpy/scipy, do not "
+                         "require 3x\n"
+                         "Exit status 1 if the peak memory is over 256 MiB, the numpy/scipy run "
+                         "fails,\nits checksum differs from the double pipeline's or (without "
+                         "--no-speed-limit)\nthe double pipeline is under 3x as fast; 2 a usage "
+                         "error.\n",
                          argv[0]);
             return a == "--help" ? 0 : 2;
         }
@@ -135,7 +148,7 @@ int main(int argc, char** argv) {
                 total);
 
     double fps_double = 0.0, fps_float = 0.0, fps_fixed = 0.0;
-    run<double>("double", chunk, total, walk.setup, fps_double);
+    const double checksum_double = run<double>("double", chunk, total, walk.setup, fps_double);
     run<float>("float", chunk, total, walk.setup, fps_float);
     run<fix_t>("fixed", chunk, total, walk.setup, fps_fixed);
     const double peak = peak_rss_mib();
@@ -169,18 +182,33 @@ int main(int argc, char** argv) {
         while (p && std::fgets(line, sizeof line, p)) out += line;
         const int rc = p ? ::pclose(p) : -1;
         std::filesystem::remove_all(dir);
-        double fps_np = 0.0, rss_np = 0.0;
+        double fps_np = 0.0, rss_np = 0.0, seconds_np = 0.0, checksum_np = 0.0;
         if (rc != 0 ||
-            std::sscanf(out.c_str(), "frames_per_s=%lf peak_rss_mib=%lf", &fps_np, &rss_np) != 2) {
+            std::sscanf(out.c_str(), "frames_per_s=%lf peak_rss_mib=%lf seconds=%lf checksum=%lf",
+                        &fps_np, &rss_np, &seconds_np, &checksum_np) != 4) {
             std::printf("numpy/scipy run failed (%d): %s\n", rc, out.c_str());
             return 1;
         }
         while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
         std::printf("numpy/scipy    frames/s %12.0f  (%s)\n", fps_np, out.c_str());
+        // The same steps on the same recording: the mean shank angle (rad) of both equal
+        // to rounding (block-wise against whole-array filtering, summation order). Measured
+        // 4.9e-15 rad on 0.05 h and 5.6e-15 on 1 h: the limit, 1e-12 rad (times the angle
+        // when it exceeds 1 rad, as over hours it drifts), leaves a margin of about 200.
+        const double limit = 1e-12 * std::max(1.0, std::fabs(checksum_np));
+        const double difference = std::fabs(checksum_double - checksum_np);
+        const bool same = difference <= limit;
+        std::printf(
+            "checksum (mean shank angle): double %.17g, numpy/scipy %.17g, difference "
+            "%.3g rad (limit %.3g): %s\n",
+            checksum_double, checksum_np, difference, limit, same ? "ok" : "MISMATCH");
+        if (!same) status = 1;
         const double speedup = fps_double / fps_np;
         std::printf("double vs numpy/scipy: %.2fx (required >= 3x): %s\n", speedup,
-                    speedup >= 3.0 ? "ok" : "TOO SLOW");
-        if (speedup < 3.0) status = 1;
+                    !speed_limit     ? "not required (--no-speed-limit)"
+                    : speedup >= 3.0 ? "ok"
+                                     : "TOO SLOW");
+        if (speed_limit && speedup < 3.0) status = 1;
     }
     return status;
 }

@@ -96,4 +96,4 @@ dec = {k: v[::step] for k, v in out.items()}
 seconds = time.perf_counter() - t0
 checksum = float(np.mean(dec["shank.angle"]))
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-print("frames_per_s=%.6g peak_rss_mib=%.1f seconds=%.3f checksum=%.9g" % (n / seconds, peak, seconds, checksum))
+print("frames_per_s=%.6g peak_rss_mib=%.1f seconds=%.3f checksum=%.17g" % (n / seconds, peak, seconds, checksum))
