@@ -7,9 +7,10 @@ target_compile_definitions(kinelog-bench-kinematics PRIVATE KINELOG_BENCH_DIR="$
 add_test(NAME kinematics.bench.smoke COMMAND kinelog-bench-kinematics --hours 0.05 --no-numpy)
 # The numpy/scipy peer on the same short recording: the checksums (mean shank angle) must
 # be equal, the speed ratio is printed, not judged (it would depend on the machine's load).
-if(NOT KINELOG_NUMPY_SCIPY)
+# In the optimised build only: under the sanitizers the smoke run looks for memory errors.
+if(NOT KINELOG_SANITIZE AND NOT KINELOG_NUMPY_SCIPY)
     kinelog_add_skipped_tests(REASON "${KINELOG_NUMPY_SCIPY_MISSING}" TESTS kinematics.bench.numpy_checksum)
-else()
+elseif(NOT KINELOG_SANITIZE)
     kinelog_add_cli_test(NAME kinematics.bench.numpy_checksum
         COMMAND kinelog-bench-kinematics --hours 0.05 --no-speed-limit
         EXPECT_EXIT 0 EXPECT_OUTPUT "checksum \\(mean shank angle\\): double [-+.0-9e]+, numpy/scipy [-+.0-9e]+, difference [-+.0-9e]+ rad \\(limit [-+.0-9e]+\\): ok")
