@@ -43,11 +43,12 @@ endfunction()
 
 function(kinelog_add_skipped_tests)
     cmake_parse_arguments(PARSE_ARGV 0 arg "" "REASON" "TESTS")
+    list(JOIN arg_TESTS ", " names)
     if(KINELOG_REQUIRE_ALL_TESTS)
-        message(FATAL_ERROR "${arg_REASON}: the tests ${arg_TESTS} cannot run, and "
+        message(FATAL_ERROR "${arg_REASON}: ${names} cannot run, and "
                             "KINELOG_REQUIRE_ALL_TESTS is ON (run scripts/setup.sh)")
     endif()
-    message(WARNING "${arg_REASON}: skipping ${arg_TESTS}")
+    message(WARNING "${arg_REASON}: skipping ${names}")
     foreach(t ${arg_TESTS})
         add_test(NAME ${t} COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: ${arg_REASON}")
         set_tests_properties(${t} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: ")
