@@ -26,6 +26,14 @@ if(KINELOG_DEBIAN_PYTHON3)
     endif()
 endif()
 set(KINELOG_NUMPY_SCIPY_MISSING "/usr/bin/python3 with numpy and scipy not found (python3-numpy, python3-scipy)")
+# The wrapper itself can fail: on a wrong exit status, and on output that does not match.
+kinelog_add_cli_test(NAME ctest.cli_test.wrong_status_fails
+    COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=1 -P ${KINELOG_RUN_CLI_TEST} -- ${CMAKE_COMMAND} -E echo hello
+    EXPECT_EXIT 1 EXPECT_OUTPUT "hello.*FAIL: exit status 0, expected 1")
+kinelog_add_cli_test(NAME ctest.cli_test.wrong_output_fails
+    COMMAND ${CMAKE_COMMAND} -DEXPECT_EXIT=0 -DEXPECT_OUTPUT=goodbye -P ${KINELOG_RUN_CLI_TEST}
+            -- ${CMAKE_COMMAND} -E echo hello
+    EXPECT_EXIT 1 EXPECT_OUTPUT "FAIL: the output does not match 'goodbye'")
 
 # A GoogleTest executable of SOURCES, every test a ctest; the tests find the programs
 # this build made and the recordings beside the clone.
