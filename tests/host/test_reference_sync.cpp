@@ -1,8 +1,8 @@
 // The reference side of `kinelog align` (host/reference_sync.hpp): sync edges from a CSV
 // sync column, from a C3D analog channel and from C3D event times (the real Qualisys file, its
 // first analog channel carrying a train), thresholded with hysteresis; offset and drift recovered
-// to within 1 ms and 2 ppm through them with a late start and missing pulses; the session's capture
-// resampled onto the reference clock; and the refusals.
+// to within 2 us and 0.01 ppm through them with a late start and missing pulses; the session's
+// capture resampled onto the reference clock; and the refusals.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -63,12 +63,22 @@ SyncEdges session_edges(std::uint32_t pulses) {
     return s;
 }
 
+// Bounds near what the fit achieves through these sources: the CSV column, the C3D analog
+// channel, the C3D event times and `kinelog align` on them all recover the offset 0.50 us off
+// (the session's 1 us resolution) and the drift 0.0025 ppm off; the bounds are 4x that.
+// (They were 1 ms and 2 ppm: an offset 0.5 ms off or a drift 1 ppm off passed.)
+constexpr double kOffsetBoundS = 2e-6;
+constexpr double kDriftBoundPpm = 0.01;
+
 void expect_recovered(const SyncAlignment& a) {
-    EXPECT_NEAR(a.offset_s, kOffset, 1e-3);
-    EXPECT_NEAR(a.drift_ppm, kDrift * 1e6, 2.0);
+    EXPECT_NEAR(a.offset_s, kOffset, kOffsetBoundS);
+    EXPECT_NEAR(a.drift_ppm, kDrift * 1e6, kDriftBoundPpm);
     std::printf(
-        "recovered offset %.6f s (true %.6f), drift %.3f ppm (true %.3f), %zu shared pulses\n",
-        a.offset_s, kOffset, a.drift_ppm, kDrift * 1e6, a.shared_pulses);
+        "recovered offset %.7f s (true %.6f, error %.2f us, bound %.0f us), drift %.4f ppm "
+        "(true %.3f, error %.4f ppm, bound %.2f ppm), %zu shared pulses\n",
+        a.offset_s, kOffset, std::fabs(a.offset_s - kOffset) * 1e6, kOffsetBoundS * 1e6,
+        a.drift_ppm, kDrift * 1e6, std::fabs(a.drift_ppm - kDrift * 1e6), kDriftBoundPpm,
+        a.shared_pulses);
 }
 
 }  // namespace
@@ -99,7 +109,7 @@ TEST(ReferenceSync, ThresholdEdgesInterpolateTheCrossing) {
     EXPECT_TRUE(threshold_edges(t, noisy, 0.5, 0.1, false).empty());
 }
 
-TEST(ReferenceSync, CsvSyncColumnAlignsWithinAMillisecondAndTwoPpm) {
+TEST(ReferenceSync, CsvSyncColumnAlignsWithinTwoMicrosecondsAndAHundredthPpm) {
     const std::uint32_t pulses = 240;  // 2 minutes at 2 Hz
     const std::string path = temp_path("markers_sync.csv");
     {
@@ -343,8 +353,8 @@ TEST(ReferenceSync, C3dEventTimesOfARealFileAlign) {
         const auto at = json.find("\"" + key + "\": ");
         return at == std::string::npos ? std::nan("") : std::stod(json.substr(at + key.size() + 4));
     };
-    EXPECT_NEAR(figure("offset_s"), kOffset, 1e-3) << json;
-    EXPECT_NEAR(figure("drift_ppm"), kDrift * 1e6, 2.0) << json;
+    EXPECT_NEAR(figure("offset_s"), kOffset, kOffsetBoundS) << json;
+    EXPECT_NEAR(figure("drift_ppm"), kDrift * 1e6, kDriftBoundPpm) << json;
     // Labels that are not there: the error names them.
     src.event_start = "TRIGGER_ON";
     src.event_end = "TRIGGER_OFF";

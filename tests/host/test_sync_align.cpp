@@ -76,22 +76,39 @@ int run(const std::string& cmd, std::string& out) {
 
 }  // namespace
 
+// Bounds near what the fit achieves: over seeds 1-20 at +-50 ppm (+-40 us jitter on the
+// reference, about 420 shared pulses) the worst errors measured are 6.5 us in offset and
+// 0.044 ppm in drift; the bounds are 3x that. (They were 1 ms and 2 ppm: an offset 0.5 ms off
+// or a drift 1 ppm off passed.)
+constexpr double kAlignOffsetBoundS = 20e-6;
+constexpr double kAlignDriftBoundPpm = 0.15;
+
 TEST(SyncAlign, RecoversOffsetAndDriftWithMissingPulsesAndLateStart) {
-    for (double drift : {50e-6, -50e-6}) {
-        Scenario sc;
-        sc.drift = drift;
-        const auto [ref, ses] = make(sc);
-        const SyncAlignment a = align_sync(ses, ref, {}, "session", "reference");
-        EXPECT_NEAR(a.offset_s, sc.offset_s, 1e-3);
-        EXPECT_NEAR(a.drift_ppm, drift * 1e6, 2.0);
-        // The jitter is +-40 us: the fit is far better than the acceptance bounds, and
-        // its stated uncertainty covers the true error.
-        EXPECT_LT(std::fabs(a.offset_s - sc.offset_s), 4 * a.offset_sd_s + 1e-6);
-        EXPECT_LT(std::fabs(a.drift_ppm - drift * 1e6), 4 * a.drift_sd_ppm + 1e-3);
-        EXPECT_LT(a.session_pulses, 400u - 30u);  // late start, drops and the gap
-        EXPECT_EQ(a.shared_pulses, a.session_pulses);
-        EXPECT_GT(a.offset_sd_s, 0.0);
+    double worst_offset_s = 0.0, worst_drift_ppm = 0.0;
+    for (unsigned seed = 1; seed <= 20; ++seed) {
+        for (double drift : {50e-6, -50e-6}) {
+            SCOPED_TRACE("seed " + std::to_string(seed) + ", drift " + std::to_string(drift));
+            Scenario sc;
+            sc.drift = drift;
+            sc.seed = seed;
+            const auto [ref, ses] = make(sc);
+            const SyncAlignment a = align_sync(ses, ref, {}, "session", "reference");
+            EXPECT_NEAR(a.offset_s, sc.offset_s, kAlignOffsetBoundS);
+            EXPECT_NEAR(a.drift_ppm, drift * 1e6, kAlignDriftBoundPpm);
+            worst_offset_s = std::max(worst_offset_s, std::fabs(a.offset_s - sc.offset_s));
+            worst_drift_ppm = std::max(worst_drift_ppm, std::fabs(a.drift_ppm - drift * 1e6));
+            // The fit's stated uncertainty covers the true error.
+            EXPECT_LT(std::fabs(a.offset_s - sc.offset_s), 4 * a.offset_sd_s + 1e-6);
+            EXPECT_LT(std::fabs(a.drift_ppm - drift * 1e6), 4 * a.drift_sd_ppm + 1e-3);
+            EXPECT_LT(a.session_pulses, 400u - 30u);  // late start, drops and the gap
+            EXPECT_EQ(a.shared_pulses, a.session_pulses);
+            EXPECT_GT(a.offset_sd_s, 0.0);
+        }
     }
+    std::printf(
+        "[ measured ] seeds 1-20 at +-50 ppm: worst offset error %.2f us (bound %.0f us), "
+        "worst drift error %.4f ppm (bound %.2f ppm)\n",
+        worst_offset_s * 1e6, kAlignOffsetBoundS * 1e6, worst_drift_ppm, kAlignDriftBoundPpm);
 }
 
 TEST(SyncAlign, RefusesWhenTooFewPulsesAreShared) {
@@ -113,7 +130,11 @@ TEST(SyncAlign, RefusesWhenTooFewPulsesAreShared) {
     AlignOptions fewer;
     fewer.min_shared = 13;
     const SyncAlignment a = align_sync(ses, ref, fewer, "session", "reference");
-    EXPECT_NEAR(a.offset_s, later.offset_s, 1e-3);
+    // 13 pulses over 6 s pin the offset less well: measured 9.2 us off (1.9 ppm in drift,
+    // which so short a span cannot tell); bound 3x the offset error.
+    std::printf("[ measured ] 13 shared pulses: offset error %.2f us, drift error %.3f ppm\n",
+                std::fabs(a.offset_s - later.offset_s) * 1e6, std::fabs(a.drift_ppm - 50.0));
+    EXPECT_NEAR(a.offset_s, later.offset_s, 30e-6);
 }
 
 TEST(SyncAlign, NamesTheProblemOfABadTrain) {
@@ -186,8 +207,8 @@ TEST(SyncAlignCli, PrintsFiguresAndRefuses) {
     std::string out;
     ASSERT_EQ(run(bin + " align " + sp + " " + rp + " --json", out), 0) << out;
     const auto j = nlohmann::json::parse(out);
-    EXPECT_NEAR(j.at("offset_s").get<double>(), 21.7, 1e-3);
-    EXPECT_NEAR(j.at("drift_ppm").get<double>(), 50.0, 2.0);
+    EXPECT_NEAR(j.at("offset_s").get<double>(), 21.7, kAlignOffsetBoundS);
+    EXPECT_NEAR(j.at("drift_ppm").get<double>(), 50.0, kAlignDriftBoundPpm);
     EXPECT_EQ(run(bin + " align " + sp + " " + rp + " --min-shared 100000", out), 1) << out;
     EXPECT_NE(out.find("shares only"), std::string::npos) << out;
     EXPECT_EQ(run(bin + " align " + sp + " /nonexistent.csv", out), 1) << out;
@@ -233,8 +254,11 @@ TEST(SyncAlignCli, CompareUsesSyncWhenBothSidesHaveIt) {
         << out;
     auto j = nlohmann::json::parse(out);
     EXPECT_EQ(j.at("alignment"), "sync");
-    EXPECT_NEAR(j.at("sync").at("drift_ppm").get<double>(), 50.0, 2.0);
+    EXPECT_NEAR(j.at("sync").at("drift_ppm").get<double>(), 50.0, kAlignDriftBoundPpm);
+    EXPECT_NEAR(j.at("sync").at("offset_s").get<double>(), 21.7, kAlignOffsetBoundS);
     // Linear interpolation of a 0.7-amplitude curve at 100 Hz: errors of a few 1e-4.
+    std::printf("[ measured ] knee.angle RMS after the sync resampling %.3g\n",
+                j.at("quantities").at(0).at("rms").get<double>());
     EXPECT_LT(j.at("quantities").at(0).at("rms").get<double>(), 2e-3) << out;
     ASSERT_EQ(
         run(bin + rk + " " + ek + " -q knee.angle --ref-sync " + rs + " --est-sync " + es, out), 0);
