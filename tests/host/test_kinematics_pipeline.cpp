@@ -63,6 +63,13 @@ Kinematics run(const GeneratedWalk& walk, const PipelineOptions& opt,
     return std::move(sink.kinematics);
 }
 
+// Exact signals, no filter: RMS error bounds as fractions of each quantity's peak-to-peak,
+// about 3x what the pipeline achieves on the generator's ideal walks (12 s and 20 s, right and
+// left leg): measured at most 0.018 % (the trapezoid rule; bound 0.05 %, was 0.1 %), and 0.133 %
+// for alpha as the gyro's central difference (bound 0.3 %, was 0.5 %).
+constexpr double kExactBound = 5e-4;
+constexpr double kGyroDerivativeBound = 3e-3;
+
 }  // namespace
 
 TEST(KinematicsPipeline, ExactSignalsReproduceTruth) {
@@ -79,12 +86,17 @@ TEST(KinematicsPipeline, ExactSignalsReproduceTruth) {
     EXPECT_TRUE(report.static_found_automatically);
     EXPECT_LE(report.static_end_s, 3.0 + 1e-9);  // inside the standing period
     const Errors e = errors_against_truth(k, walk, cfg.duration_s);
+    double worst = 0.0;
     for (std::size_t q = 0; q < kKinematicsQuantities; ++q) {
         SCOPED_TRACE(std::string(name_of(static_cast<KinematicsQuantity>(q))));
         EXPECT_GT(e.range[q], 0.1);
-        // Only the trapezoidal rule and the gyro derivative are approximations here.
-        EXPECT_LT(e.rms[q], 1e-3 * e.range[q]) << "rms " << e.rms[q] << " range " << e.range[q];
+        // Only the trapezoidal rule is an approximation here.
+        EXPECT_LT(e.rms[q], kExactBound * e.range[q])
+            << "rms " << e.rms[q] << " range " << e.range[q];
+        worst = std::max(worst, e.rms[q] / e.range[q]);
     }
+    std::printf("[ measured ] worst RMS error %.4f %% of peak-to-peak (bound %.2f %%)\n",
+                100.0 * worst, 100.0 * kExactBound);
     // The standing angles come from Eq. 7 alone.
     EXPECT_NEAR(report.static_angle[0], walk.truth_at(1.0)[KinematicsQuantity::shank_angle], 1e-9);
     EXPECT_NEAR(report.static_angle[1], walk.truth_at(1.0)[KinematicsQuantity::thigh_angle], 1e-9);
@@ -98,8 +110,13 @@ TEST(KinematicsPipeline, LeftLegIsMirroredBack) {
     const Capture left = kinelog::testing::mirrored_to_left_leg(walk.capture, walk.setup);
     const Kinematics k = run<double>(walk, PipelineOptions{}, nullptr, &left);
     const Errors e = errors_against_truth(k, walk, cfg.duration_s);
-    for (std::size_t q = 0; q < kKinematicsQuantities; ++q)
-        EXPECT_LT(e.rms[q], 1e-3 * e.range[q]) << q;
+    double worst = 0.0;
+    for (std::size_t q = 0; q < kKinematicsQuantities; ++q) {
+        EXPECT_LT(e.rms[q], kExactBound * e.range[q]) << q;
+        worst = std::max(worst, e.rms[q] / e.range[q]);
+    }
+    std::printf("[ measured ] worst RMS error %.4f %% of peak-to-peak (bound %.2f %%)\n",
+                100.0 * worst, 100.0 * kExactBound);
 }
 
 TEST(KinematicsPipeline, AlphaFromGyroDerivative) {
@@ -112,8 +129,10 @@ TEST(KinematicsPipeline, AlphaFromGyroDerivative) {
     const Kinematics k = run<double>(walk, opt);
     const Errors e = errors_against_truth(k, walk, cfg.duration_s);
     const auto a = static_cast<std::size_t>(KinematicsQuantity::shank_alpha);
-    EXPECT_LT(e.rms[a], 5e-3 * e.range[a]);  // central difference at 100 Hz
-    EXPECT_GT(e.rms[a], 1e-9);               // and not Eq. 4's exact value
+    EXPECT_LT(e.rms[a], kGyroDerivativeBound * e.range[a]);  // central difference at 100 Hz
+    std::printf("[ measured ] shank alpha RMS error %.4f %% of peak-to-peak (bound %.2f %%)\n",
+                100.0 * e.rms[a] / e.range[a], 100.0 * kGyroDerivativeBound);
+    EXPECT_GT(e.rms[a], 1e-9);  // and not Eq. 4's exact value
 }
 
 TEST(KinematicsPipeline, GivenStaticPeriodAndRezero) {
@@ -130,7 +149,9 @@ TEST(KinematicsPipeline, GivenStaticPeriodAndRezero) {
     EXPECT_DOUBLE_EQ(report.static_end_s, 2.5);
     EXPECT_NEAR(report.gyro_rezero[0], 0.0, 1e-9);
     const Errors e = errors_against_truth(k, walk, cfg.duration_s);
-    EXPECT_LT(e.rms[0], 1e-3 * e.range[0]);
+    EXPECT_LT(e.rms[0], kExactBound * e.range[0]);
+    std::printf("[ measured ] shank angle RMS error %.4f %% of peak-to-peak (bound %.2f %%)\n",
+                100.0 * e.rms[0] / e.range[0], 100.0 * kExactBound);
 }
 
 TEST(KinematicsPipeline, FullRateOutput) {
