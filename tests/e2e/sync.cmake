@@ -34,6 +34,14 @@ kinelog_add_cli_test(NAME sync.bench_rejects_a_train_too_short_to_place
          EXPECT_EXIT 1
          EXPECT_OUTPUT "short_train.bench:1:1: sync: .*fewer than 10 pulses")
 set_tests_properties(sync.bench_rejects_a_train_too_short_to_place PROPERTIES LABELS "sim;sync")
+file(WRITE ${KINELOG_SYNC_TEST_DIR}/three_tolerances.bench
+     "press\nwait 1\nsync 5 3\nwait 0.5\npress\nwait 0.5\ndownload\nexpect sync-timing 1 2 3\n")
+kinelog_add_cli_test(NAME sync.bench_sync_timing_takes_one_or_two_tolerances
+         COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/three_tolerances.bench
+         EXPECT_EXIT 1
+         EXPECT_OUTPUT "three_tolerances.bench:8:1: 'expect sync-timing' takes one or two values")
+set_tests_properties(sync.bench_sync_timing_takes_one_or_two_tolerances PROPERTIES
+    LABELS "sim;sync")
 file(WRITE ${KINELOG_SYNC_TEST_DIR}/no_download.bench "press\nwait 1\n")
 kinelog_add_cli_test(NAME sync.bench_rejects_a_scenario_without_download
          COMMAND kinelog-sim bench ${KINELOG_SYNC_TEST_DIR}/no_download.bench
@@ -47,7 +55,7 @@ set_tests_properties(sync.bench_rejects_a_scenario_without_download PROPERTIES L
 kinelog_add_cli_test(NAME sync.bench_live_scenario_simulated
          COMMAND kinelog-sim bench ${KINELOG_SCENARIOS}/live_session.bench
          EXPECT_EXIT 0
-         EXPECT_OUTPUT "PASS sync-edges 32.*5 checks, 0 failed \\(simulated logger\\)")
+         EXPECT_OUTPUT "PASS sync-edges 32.*PASS sync-timing 1.0 us: session 1: 16 of 16 pulses shared.*5 checks, 0 failed \\(simulated logger\\)")
 set_tests_properties(sync.bench_live_scenario_simulated PROPERTIES LABELS "sim;sync" TIMEOUT 60)
 file(MAKE_DIRECTORY ${KINELOG_SYNC_TEST_DIR}/real-mode)
 kinelog_add_cli_test(NAME sync.bench_live_scenario_real_mode_on_the_wired_simulator
@@ -55,6 +63,6 @@ kinelog_add_cli_test(NAME sync.bench_live_scenario_real_mode_on_the_wired_simula
                  $<TARGET_FILE:kinelog-sim> bench --real --chip gpiochip0 --kinelog $<TARGET_FILE:kinelog>
                  --work-dir ${KINELOG_SYNC_TEST_DIR}/real-mode ${KINELOG_SCENARIOS}/live_session.bench
          EXPECT_EXIT 0
-         EXPECT_OUTPUT "PASS sync-timing 5000.0 us: session 1: 16 of 16 pulses shared.*5 checks, 0 failed \\(real logger\\)")
+         EXPECT_OUTPUT "PASS sync-timing 10000.0 us: session 1: 16 of 16 pulses shared.*5 checks, 0 failed \\(real logger\\)")
 set_tests_properties(sync.bench_live_scenario_real_mode_on_the_wired_simulator PROPERTIES
     LABELS "sim;sync;usb" TIMEOUT 120)

@@ -143,6 +143,7 @@ std::string shell_quote(const std::string& s) {
 class RealBench final : public BenchTarget {
   public:
     explicit RealBench(RealBenchConfig c) : c_(std::move(c)) {}
+    bool real() const override { return true; }
 
     // NRST and the button are active low with pull-ups on the KL-1: driven open-drain.
     void reset() override {
@@ -203,7 +204,7 @@ std::string fixed(double v, int digits) {
 }
 
 CheckResult check(const BenchStep& s, const host::DecodedLog& log,
-                  const host::SyncEdges* last_train) {
+                  const host::SyncEdges* last_train, bool real_bench) {
     CheckResult r{s.line, s.check, false, {}};
     const host::DecodedSession* newest = log.sessions.empty() ? nullptr : &log.sessions.back();
     if (s.check == "sessions") {
@@ -234,7 +235,8 @@ CheckResult check(const BenchStep& s, const host::DecodedLog& log,
         r.pass = n == std::size_t(s.a);
         r.figures = id + std::to_string(n) + " SYNC edges";
     } else if (s.check == "sync-timing") {
-        r.what += " " + fixed(s.a, 1) + " us";
+        const double tolerance_us = real_bench ? s.b : s.a;
+        r.what += " " + fixed(tolerance_us, 1) + " us";
         if (last_train == nullptr) {
             r.figures = "no sync train was sent";
             return r;
@@ -248,8 +250,8 @@ CheckResult check(const BenchStep& s, const host::DecodedLog& log,
             ao.max_residual_periods = 1.0;  // judged here against the tolerance instead
             const host::SyncAlignment a =
                 host::align_sync(logged, *last_train, ao, "session", "sent");
-            r.pass =
-                a.residual_max_s * 1e6 <= s.a && a.shared_pulses == last_train->edges.size() / 2;
+            r.pass = a.residual_max_s * 1e6 <= tolerance_us &&
+                     a.shared_pulses == last_train->edges.size() / 2;
             r.figures = id + std::to_string(a.shared_pulses) + " of " +
                         std::to_string(last_train->edges.size() / 2) +
                         " pulses shared, residual max " + fixed(a.residual_max_s * 1e6, 2) +
@@ -308,7 +310,12 @@ Scenario parse_scenario(std::istream& in, const std::string& name) {
             if (std::find(std::begin(kChecks), std::end(kChecks), st.check) == std::end(kChecks))
                 fail("unknown check '" + st.check +
                      "' (sessions, frames, end, sync-edges, sync-timing)");
-            if (w.size() != 3) fail("'expect " + st.check + "' takes one value");
+            if (st.check == "sync-timing") {
+                if (w.size() != 3 && w.size() != 4)
+                    fail("'expect sync-timing' takes one or two values");
+            } else if (w.size() != 3) {
+                fail("'expect " + st.check + "' takes one value");
+            }
             if (st.check == "end") {
                 st.text = w[2];
                 if (std::find(std::begin(kEndReasons), std::end(kEndReasons), st.text) ==
@@ -317,6 +324,9 @@ Scenario parse_scenario(std::istream& in, const std::string& name) {
                          "' (button, usb, battery-low, log-full, power-loss, error)");
             } else if (st.check == "sync-timing") {
                 st.a = number(2, "tolerance in us", 0.001, 1e6);
+                // An optional second tolerance for the real bench, whose sent edges carry the
+                // sending host's scheduling latency (docs/bench.md).
+                st.b = w.size() == 4 ? number(3, "real-bench tolerance in us", 0.001, 1e6) : st.a;
             } else {
                 st.a = number(2, "count", 0, 1e9);
                 if (std::fabs(st.a - std::floor(st.a)) > 0.0)
@@ -413,7 +423,8 @@ BenchReport run_scenario(const Scenario& scenario, BenchTarget& target, std::ost
                 log = target.download();
                 break;
             case BenchAction::expect:
-                report.checks.push_back(check(s, log, last_train ? &*last_train : nullptr));
+                report.checks.push_back(
+                    check(s, log, last_train ? &*last_train : nullptr, target.real()));
                 break;
         }
     }

@@ -13,8 +13,10 @@
 //   expect frames MIN           the newest session has at least MIN frames
 //   expect end REASON           its end reason (button, usb, battery-low, log-full, power-loss)
 //   expect sync-edges N         it recorded N SYNC edges
-//   expect sync-timing TOL_US   the last train's edges as logged match the sent ones
-//                               (after the offset/drift fit) within TOL_US each
+//   expect sync-timing TOL_US [REAL_TOL_US]
+//                               the last train's edges as logged match the sent ones
+//                               (after the offset/drift fit) within TOL_US each;
+//                               REAL_TOL_US instead on the real bench (default TOL_US)
 #pragma once
 
 #include <cstddef>
@@ -35,6 +37,7 @@ struct BenchStep {
     BenchAction action = BenchAction::wait;
     std::size_t line = 0;           // 1-based line in the scenario file
     double a = 0.0, b = 0.0;        // wait/press: seconds; sync: rate, duration; expect: value
+                                    // (sync-timing: b the real bench's tolerance)
     std::uint32_t first_index = 0;  // sync: place in the code of the first pulse
     std::string check;              // expect: sessions, frames, end, sync-edges, sync-timing
     std::string text;               // expect end: the reason
@@ -61,6 +64,8 @@ class BenchTarget {
     /// Sends a train; returns the edges as sent (bench clock).
     virtual host::SyncEdges sync(double rate_hz, double duration_s, std::uint32_t first_index) = 0;
     virtual host::DecodedLog download() = 0;
+    /// A real bench: its sent edges are dated by the host after each set call.
+    virtual bool real() const { return false; }
 };
 
 /// The simulated logger (the firmware application over the simulated board and NOR
