@@ -325,12 +325,18 @@ TEST(LogWriter, SeededPowerCutsLoseOnlyBufferedFrames) {
     }
     // The newest session was cut last and is on flash up to its durable frames.
     EXPECT_GT(checked_sessions, 5u);
-    EXPECT_LE(worst_loss, kinelog::fw::kLogPageSlots * 10u);
+    // The writer's share of the documented loss bound (docs/flash-log-format.md, "What a power
+    // cut can lose": kLogPageSlots pages of 10 frames, 0.80 s of the 0.96 s): a guarantee, kept
+    // as the bound whatever this run measures; the measured worst case is printed beside it.
+    constexpr std::uint32_t kWriterLossBound = kinelog::fw::kLogPageSlots * 10u;
+    EXPECT_LE(worst_loss, kWriterLossBound);
     std::printf(
         "[ measured ] %u cuts (%u during a flash operation, %u while recording); "
-        "%u sessions and %llu frames verified; worst loss %u frames = %.2f s\n",
+        "%u sessions and %llu frames verified; worst loss %u frames = %.2f s (bound %u frames = "
+        "%.2f s)\n",
         cuts, cut_during_op, cut_sessions, checked_sessions,
-        static_cast<unsigned long long>(checked_frames), worst_loss, worst_loss / 100.0);
+        static_cast<unsigned long long>(checked_frames), worst_loss, worst_loss / 100.0,
+        kWriterLossBound, kWriterLossBound / 100.0);
 }
 
 }  // namespace
