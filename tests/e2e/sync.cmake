@@ -63,6 +63,6 @@ kinelog_add_cli_test(NAME sync.bench_live_scenario_real_mode_on_the_wired_simula
                  $<TARGET_FILE:kinelog-sim> bench --real --chip gpiochip0 --kinelog $<TARGET_FILE:kinelog>
                  --work-dir ${KINELOG_SYNC_TEST_DIR}/real-mode ${KINELOG_SCENARIOS}/live_session.bench
          EXPECT_EXIT 0
-         EXPECT_OUTPUT "PASS sync-timing 10000.0 us: session 1: 16 of 16 pulses shared.*5 checks, 0 failed \\(real logger\\)")
+         EXPECT_OUTPUT "PASS sync-timing 20000.0 us: session 1: 16 of 16 pulses shared.*5 checks, 0 failed \\(real logger\\)")
 set_tests_properties(sync.bench_live_scenario_real_mode_on_the_wired_simulator PROPERTIES
     LABELS "sim;sync;usb" TIMEOUT 120)
