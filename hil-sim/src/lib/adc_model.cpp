@@ -45,7 +45,18 @@ AdcModel::AdcModel(const host::Capture& capture, double capture_start_s, bool lo
     battery_code_ = quantise_volts(battery_(0.0) / sampling::kBatteryDivider);
 }
 
-double AdcModel::pin_volts(std::uint32_t channel, double t_s) const {
+void AdcModel::set_clock_rate(double virtual_per_reference) {
+    if (!(virtual_per_reference > 0.0)) {
+        throw std::invalid_argument("AdcModel: the clock rate must be positive");
+    }
+    rate_ = virtual_per_reference;
+    for (std::uint32_t c = 0; c < sampling::kSensorChannelCount; ++c) {
+        hold_samples_[c] = sampling::adc_hold_offset_s(c) / rate_ / dt_s_;
+    }
+}
+
+double AdcModel::pin_volts(std::uint32_t channel, double virtual_s) const {
+    const double t_s = virtual_s / rate_;  // on the reference clock
     if (channel == sampling::kBatteryChannel) {
         return battery_(t_s) / sampling::kBatteryDivider;
     }
@@ -71,9 +82,10 @@ void AdcModel::fill_block(std::uint64_t first_trigger_us, fw::AdcBlock& block) c
     // on; values and slopes come from one interleaved table.
     const std::size_t n = capture_.size();
     const double nd = double(n);
-    const double step = double(sampling::kScanPeriodUs) * 1e-6 / dt_s_;
+    // Scan instants on the logger's clock, the capture on the reference clock.
+    const double step = double(sampling::kScanPeriodUs) * 1e-6 / rate_ / dt_s_;
     const double first_s = double(first_trigger_us) * 1e-6;
-    double x0 = (first_s - start_s_) / dt_s_;
+    double x0 = (first_s / rate_ - start_s_) / dt_s_;
     if (loop_) {
         x0 = std::fmod(x0, nd);
         if (x0 < 0.0) {

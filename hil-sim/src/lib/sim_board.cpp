@@ -65,14 +65,32 @@ std::uint16_t SimBoard::measure_battery_mv() {
         std::lround(double(code) * sampling::kAdcLsbVolts * sampling::kBatteryDivider * 1000.0));
 }
 
-fw::RtcTime SimBoard::rtc_now() const {
+std::uint64_t SimBoard::rtc_elapsed_us() const {
     const std::uint64_t now = clock_.now_us();
+    if (crystals_.exact()) {
+        return now;
+    }
+    // Virtual time / HSE rate = reference time; x LSE rate = what the RTC has counted.
+    return static_cast<std::uint64_t>(
+        std::floor(double(now) / crystals_.hse_rate() * crystals_.lse_rate()));
+}
+
+fw::RtcTime SimBoard::rtc_now() const {
+    const std::uint64_t now = rtc_elapsed_us();
     return {rtc_offset_s_ + static_cast<std::int64_t>(now / 1'000'000u),
             static_cast<std::uint16_t>((now / 1000u) % 1000u), true};
 }
 
 void SimBoard::rtc_set(std::int64_t unix_seconds) {
-    rtc_offset_s_ = unix_seconds - static_cast<std::int64_t>(clock_.now_us() / 1'000'000u);
+    rtc_offset_s_ = unix_seconds - static_cast<std::int64_t>(rtc_elapsed_us() / 1'000'000u);
+}
+
+void SimBoard::set_crystals(const LoggerCrystals& crystals) { crystals_ = crystals; }
+
+void SimBoard::schedule_sync_reference(std::uint64_t at_reference_ns, bool level) {
+    schedule_sync_level(
+        static_cast<std::uint64_t>(std::llround(double(at_reference_ns) * crystals_.hse_rate())),
+        level);
 }
 
 bool SimBoard::pop_button_edge(fw::ButtonEdge& edge) {

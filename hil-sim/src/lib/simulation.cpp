@@ -60,7 +60,9 @@ Simulation::Simulation(const host::Capture& capture, SimulationConfig config, Lo
     if (config_.battery) {
         adc_.set_battery(config_.battery);
     }
+    adc_.set_clock_rate(config_.crystals.hse_rate());
     board_ = std::make_unique<SimBoard>(clock_, adc_, flash_, config_.seed);
+    board_->set_crystals(config_.crystals);
     for (std::uint64_t t : config_.button_presses_us) {
         board_->schedule_button_press(t);
     }

@@ -16,6 +16,7 @@
 #include "kinelog/host/calibration.hpp"
 #include "kinelog/host/capture_csv.hpp"
 #include "kinelog/host/input_error.hpp"
+#include "kinelog/host/sync_edges.hpp"
 #include "kinelog/sampling.hpp"
 #include "kinelog/sim/adc_dump.hpp"
 #include "kinelog/sim/simulation.hpp"
@@ -114,6 +115,22 @@ int run_record(int argc, char** argv) {
                            ", m, stored in each session (default: the capture's metadata key " +
                            key + ", else the firmware's default)");
     }
+    double clock_ppm = 0.0;
+    double temperature_c = sim::kCrystalReferenceC;
+    std::string sync_path;
+    app.add_option("--clock-ppm", clock_ppm,
+                   "frequency error of the logger's HSE crystal at 25 C, ppm (positive: fast): "
+                   "its sampling instants, time base and SYNC stamps run at nominal x (1 + ppm) "
+                   "against the reference time of the capture and of --sync-edges")
+        ->capture_default_str();
+    app.add_option("--temperature", temperature_c,
+                   "the crystals' (constant) temperature, C, -40..85: adds the HSE's AT-cut "
+                   "cubic (+1.09e-4 ppm/C^3) and the RTC's tuning-fork parabola (-0.034 "
+                   "ppm/C^2) about 25 C")
+        ->capture_default_str();
+    app.add_option("--sync-edges", sync_path,
+                   "a sync edges CSV (time_s,level; docs/sync.md) on the reference clock: the "
+                   "SYNC input goes to each edge's level at its time (default: no SYNC pulses)");
     app.add_flag("--quiet", quiet, "print nothing but errors");
     try {
         app.parse(argc, argv);
@@ -227,7 +244,31 @@ int run_record(int argc, char** argv) {
             config.cuts.push_back(cut);
         }
 
+        if (!std::isfinite(clock_ppm) || std::fabs(clock_ppm) > 1000.0) {
+            throw host::InputError("--clock-ppm: expected -1000..1000 ppm");
+        }
+        if (!(temperature_c >= -40.0 && temperature_c <= 85.0)) {
+            throw host::InputError("--temperature: expected -40..85 C");
+        }
+        config.crystals.hse_static_ppm = clock_ppm;
+        config.crystals.temperature_c = temperature_c;
+        host::SyncEdges sync_edges;
+        if (!sync_path.empty()) {
+            sync_edges = host::read_sync_edges_csv(sync_path);
+            for (const sync::Edge& e : sync_edges.edges) {
+                if (!(e.time_s >= 0.0)) {
+                    throw host::InputError(sync_path, 0, 0,
+                                           "edges before the run's start (time_s < 0)");
+                }
+            }
+        }
+
         sim::Simulation simulation(capture, config);
+        // The SYNC input is non-inverting: high while a pulse is on.
+        for (const sync::Edge& e : sync_edges.edges) {
+            simulation.board().schedule_sync_reference(
+                static_cast<std::uint64_t>(std::llround(e.time_s * 1e9)), e.active);
+        }
         if (keep_image) {
             simulation.load_image(image_path);
         }
@@ -256,6 +297,16 @@ int run_record(int argc, char** argv) {
             std::printf("chip %s (%u KiB), ring %s, %.1f s virtual in %.2f s (%.0fx real time)\n",
                         config.chip.name.c_str(), config.chip.size_bytes / 1024u, ring_name.c_str(),
                         duration_s, wall_s, wall_s > 0.0 ? duration_s / wall_s : 0.0);
+            if (!config.crystals.exact()) {
+                std::printf(
+                    "crystals at %.1f C against the reference clock: HSE %+.4f ppm (%+.4f ppm at "
+                    "25 C), LSE %+.4f ppm\n",
+                    temperature_c, config.crystals.hse_ppm(), clock_ppm, config.crystals.lse_ppm());
+            }
+            if (!sync_path.empty()) {
+                std::printf("sync: %zu edges scheduled from %s\n", sync_edges.edges.size(),
+                            sync_path.c_str());
+            }
             std::printf("boots %u, sessions started %u, ended %u, frames logged %llu, faults %u\n",
                         st.boots, st.sessions_started, st.sessions_ended,
                         static_cast<unsigned long long>(st.frames_logged), st.faults);

@@ -3,7 +3,9 @@
 // at t + sampling::adc_hold_offset_s(k); the capture is interpolated linearly there,
 // clipped to 0..VREF and quantised (code = round(V / LSB), 0..4095). The battery
 // channel sees half the simulated cell voltage. The model adds no noise of its own: a
-// capture's noise is the sensors'.
+// capture's noise is the sensors'. Conversion instants are on the logger's clock (virtual
+// time); the capture and the battery curve are on the reference clock, reached through the
+// logger crystal's rate (crystal.hpp): reference time = virtual time / rate.
 #pragma once
 
 #include <cstdint>
@@ -29,9 +31,13 @@ class AdcModel {
         battery_constant_ = false;
     }
 
+    /// Virtual (logger) seconds per reference second (1 + the HSE's error; default 1).
+    void set_clock_rate(double virtual_per_reference);
+
     /// The 12-bit code of `channel` held at virtual time `t_s`.
     std::uint16_t convert(std::uint32_t channel, double t_s) const;
-    /// The capture (or battery pin) voltage at `t_s`, before clipping and quantising.
+    /// The capture (or battery pin) voltage at virtual time `t_s`, before clipping and
+    /// quantising.
     double pin_volts(std::uint32_t channel, double t_s) const;
 
     /// Fills the kOversampling scans triggered at first_trigger_us + k * kScanPeriodUs.
@@ -50,6 +56,7 @@ class AdcModel {
     double t0_s_ = 0.0;
     double dt_s_ = 0.01;
     double duration_s_ = 0.0;
+    double rate_ = 1.0;  // virtual seconds per reference second
     std::function<double(double)> battery_;
     bool battery_constant_ = true;  // the default steady cell: one code for every scan
     std::uint16_t battery_code_ = 0;

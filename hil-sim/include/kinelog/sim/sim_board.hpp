@@ -11,6 +11,11 @@
 // microsecond into a queue of fw::kSyncEdgeQueueEdges, overflow counted. Edges come from
 // a schedule or live (drive_sync(), e.g. an emulated GPIO line).
 //
+// Virtual time is the logger's own clock, the HSE crystal's (crystal.hpp): the sample
+// trigger, the time base and the SYNC capture count it. set_crystals() relates it to the
+// reference time of the world outside: schedule_sync_reference() takes a SYNC change on the
+// reference clock, and the RTC runs on the LSE, at its own rate against the reference.
+//
 // The board does not advance time itself: wait_for_event() returns at once, and the
 // simulation loop (simulation.hpp) moves the clock to next_event_us().
 #pragma once
@@ -22,6 +27,7 @@
 
 #include "kinelog/fw/board.hpp"
 #include "kinelog/sim/adc_model.hpp"
+#include "kinelog/sim/crystal.hpp"
 #include "kinelog/sim/sim_flash.hpp"
 #include "kinelog/sim/virtual_clock.hpp"
 
@@ -66,6 +72,12 @@ class SimBoard final : public fw::Board {
     /// The SYNC pin goes to `level` at virtual time `at_ns` (a level equal to the pin's
     /// level then is no edge). Any order; edges in the past are taken as now.
     void schedule_sync_level(std::uint64_t at_ns, bool level);
+    /// The SYNC pin goes to `level` at `at_reference_ns` on the reference clock: at virtual
+    /// time at_reference_ns x the HSE's rate (set_crystals()).
+    void schedule_sync_reference(std::uint64_t at_reference_ns, bool level);
+    /// The crystals' errors against the reference clock (default: both exact). Set before
+    /// the run: the SYNC schedule of schedule_sync_reference() and the RTC follow them.
+    void set_crystals(const LoggerCrystals& crystals);
     /// Live input: the SYNC pin goes to `level` now.
     void drive_sync(bool level);
     bool sync_level() const { return sync_pin_; }
@@ -94,6 +106,8 @@ class SimBoard final : public fw::Board {
   private:
     std::uint64_t block_ready_us(std::uint32_t sequence) const;
     std::uint64_t block_first_trigger_us(std::uint32_t sequence) const;
+    /// Microseconds the RTC (LSE) has counted since virtual time 0.
+    std::uint64_t rtc_elapsed_us() const;
 
     VirtualClock& clock_;
     const AdcModel& adc_;
@@ -109,6 +123,7 @@ class SimBoard final : public fw::Board {
     bool led_ = false;
     std::uint64_t led_changes_ = 0;
     std::int64_t rtc_offset_s_ = 1'767'225'600;  // 2026-01-01T00:00:00Z at virtual time 0
+    LoggerCrystals crystals_{};
     struct Edge {
         std::uint64_t at_us;
         bool pressed;

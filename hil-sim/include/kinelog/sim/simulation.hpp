@@ -76,7 +76,11 @@ struct SimulationConfig {
     std::uint64_t duration_us = 0;  // virtual time to simulate
     std::vector<std::uint64_t> button_presses_us;
     std::vector<PowerCut> cuts;  // any order
-    /// Cell voltage over virtual time (default a steady 3.9 V).
+    /// The logger's crystals (crystal.hpp): virtual time is the HSE's; the capture, the
+    /// battery curve and SYNC changes scheduled with SimBoard::schedule_sync_reference()
+    /// are on the reference clock. Default: exact.
+    LoggerCrystals crystals{};
+    /// Cell voltage over reference time (default a steady 3.9 V).
     std::function<double(double t_s)> battery;
     /// The USB device controller the logger's USB stack runs on (the device-controller
     /// model of a simulated bus); null: no USB. It outlives the simulation.
