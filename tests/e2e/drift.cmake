@@ -16,3 +16,8 @@ endif()
 # The exit status decides (the script stops at the first failing step; the check exits 1).
 set_tests_properties(sync.clock_drift_recovered_end_to_end PROPERTIES LABELS "sim;sync;usb"
     TIMEOUT 120)
+# Under the asan preset `kinelog download` runs under the umockdev preload, as in the USB tests.
+if(KINELOG_SANITIZE)
+    set_tests_properties(sync.clock_drift_recovered_end_to_end PROPERTIES ENVIRONMENT
+        "ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=1;LSAN_OPTIONS=suppressions=${KINELOG_ROOT}/tests/e2e/usb/lsan.supp")
+endif()
