@@ -8,6 +8,7 @@
 #   e2e/       both programs end to end: command lines, USB, sync bench, report, demo
 #   firmware/  the target images: QEMU runs, budgets, no semihosting
 #   bench/     the kinematics benchmark (support/: a helper it shares with tests/host)
+#   mutants/   the mutation check: faults compiled in, which the named tests must catch
 # board, fwapp, host and sim are GoogleTest executables; fwapp, host and sim drive the simulator.
 include(GoogleTest)
 # The checks that need Debian's numpy/scipy (golden vectors, the report's numbers, the .mat)
@@ -34,3 +35,4 @@ add_subdirectory(sim)
 add_subdirectory(e2e)
 add_subdirectory(firmware)
 add_subdirectory(bench)
+add_subdirectory(mutants)

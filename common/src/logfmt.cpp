@@ -41,7 +41,9 @@ HeaderStatus decode_sector_header(const std::uint8_t* in, SectorHeader& h) {
     h.state = get32(in + 28);
     if (is_erased(in, kSectorHeaderSize)) return HeaderStatus::erased;
     if (h.magic != kSectorMagic) return HeaderStatus::bad_magic;
+#ifndef KINELOG_MUTANT_SECTOR_CRC  // mutation check (docs/testing.md): header CRC unchecked
     if (h.header_crc != crc32c(in, kSectorHeaderCrcOffset)) return HeaderStatus::bad_crc;
+#endif
     if (h.format_version != kFormatVersion || h.header_size != kSectorHeaderSize)
         return HeaderStatus::bad_version;
     return HeaderStatus::valid;

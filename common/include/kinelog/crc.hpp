@@ -19,7 +19,11 @@
 namespace kinelog::crc {
 
 inline constexpr std::uint32_t kCrc32cPolyReflected = 0x82F63B78u;
+#ifndef KINELOG_MUTANT_CRC_INIT
 inline constexpr std::uint32_t kCrc32cInit = 0xFFFFFFFFu;
+#else  // mutation check only (docs/testing.md): a wrong initial value
+inline constexpr std::uint32_t kCrc32cInit = 0x00000000u;
+#endif
 inline constexpr std::uint32_t kCrc32cXorOut = 0xFFFFFFFFu;
 inline constexpr std::uint32_t kCrc32cCheck = 0xE3069283u;  // of "123456789"
 

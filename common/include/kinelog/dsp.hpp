@@ -306,7 +306,11 @@ Status sosfiltfilt(const Sos<T>& sos, std::span<const std::type_identity_t<T>> i
     if (edge > 0) {
         const T ext0 = x_first * 2 - in[edge];
         f.reset_steady(zi, ext0);
+#ifndef KINELOG_MUTANT_SOSFILTFILT_EVEN
         for (std::size_t j = 0; j < edge; ++j) (void)f.process(x_first * 2 - in[edge - j]);
+#else  // mutation check only (docs/testing.md): an even head extension instead of odd
+        for (std::size_t j = 0; j < edge; ++j) (void)f.process(in[edge - j]);
+#endif
     } else {
         f.reset_steady(zi, x_first);
     }

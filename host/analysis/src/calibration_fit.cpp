@@ -334,7 +334,11 @@ CalibrationResult fit_calibration(const std::vector<CalibrationInput>& inputs,
             if (!(std::abs(scale_a) > 0.0))
                 throw InputError("calibration of " + cname +
                                  ": the gyro does not respond to rotation");
+#ifndef KINELOG_MUTANT_GYRO_OFFSET_SIGN
             ch.offset_v = -omega_off / scale_a;
+#else  // mutation check only (docs/testing.md): the gyro offset's sign flipped
+            ch.offset_v = omega_off / scale_a;
+#endif
             sensitivity = 1.0 / scale_a;
             nominal = lim.gyro_sensitivity_nominal;
             tolerance = lim.gyro_gain_tolerance;

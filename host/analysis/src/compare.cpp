@@ -68,7 +68,11 @@ double rms_difference(std::span<const double> ref, std::span<const double> est) 
     if (ref.empty() || ref.size() != est.size()) return kNaN;
     double s = 0;
     for (std::size_t i = 0; i < ref.size(); ++i) s += (ref[i] - est[i]) * (ref[i] - est[i]);
+#ifndef KINELOG_MUTANT_RMS_N_MINUS_1
     return std::sqrt(s / static_cast<double>(ref.size()));
+#else  // mutation check only (docs/testing.md): divided by n - 1
+    return std::sqrt(s / static_cast<double>(ref.size() - 1));
+#endif
 }
 
 double peak_to_peak(std::span<const double> x) {
@@ -139,7 +143,11 @@ std::optional<double> cmc_kadaba(std::span<const double> ref, std::span<const do
         total += (ref[t] - grand) * (ref[t] - grand) + (est[t] - grand) * (est[t] - grand);
     }
     const double tt = static_cast<double>(t_count);
+#ifndef KINELOG_MUTANT_CMC_WITHIN
     const double numerator = within / (tt * (n_curves - 1.0));
+#else  // mutation check only (docs/testing.md): the within-frame variance over T x M
+    const double numerator = within / (tt * n_curves);
+#endif
     const double denominator = total / (n_curves * tt - 1.0);
     if (!(denominator > 0)) return std::nullopt;
     const double ratio = numerator / denominator;

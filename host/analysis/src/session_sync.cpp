@@ -22,7 +22,11 @@ std::size_t sync_event_count(const DecodedSession& session) {
 
 double sync_event_time_s(const DecodedSession& session, const LogEvent& event) {
     return double(event.frame_index) / session.frame_rate_hz() +
+#ifndef KINELOG_MUTANT_FRAME_CENTRE_SIGN
            (double(event.value) - kFrameCentreUs) * 1e-6;
+#else  // mutation check only (docs/testing.md): the frame-centre offset added
+           (double(event.value) + kFrameCentreUs) * 1e-6;
+#endif
 }
 
 double estimate_sync_period(const std::vector<sync::Edge>& edges, const std::string& name) {

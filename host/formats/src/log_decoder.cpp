@@ -111,7 +111,11 @@ DecodedLog decode_log(std::span<const std::uint8_t> image) {
         if (hs == lf::HeaderStatus::valid) {
             valid.push_back({s, h});
             ++log.valid_sectors;
+#ifndef KINELOG_MUTANT_ERASED_HEADER_ONLY
         } else if (hs == lf::HeaderStatus::erased && lf::is_erased(base, lf::kSectorSize)) {
+#else  // mutation check only (docs/testing.md): an erased header taken for an erased sector
+        } else if (hs == lf::HeaderStatus::erased) {
+#endif
             ++log.erased_sectors;
         } else {
             ++log.damaged_sectors;
@@ -214,7 +218,9 @@ DecodedLog decode_log(std::span<const std::uint8_t> image) {
             }
             if (rs != lf::RecordStatus::end_of_page) {
                 const auto at = page_at + static_cast<std::uint32_t>(reader.offset());
-                if (reclaiming) continue;  // half-erased reclaimed space is not damage
+#ifndef KINELOG_MUTANT_RECLAIMED_IS_DAMAGE  // mutation check (docs/testing.md): branch removed
+                if (reclaiming) continue;   // half-erased reclaimed space is not damage
+#endif
                 ++log.damaged_pages;
                 ++sess.damaged_pages;
                 log.problems.push_back(
