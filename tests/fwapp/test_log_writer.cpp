@@ -368,4 +368,45 @@ TEST(LogWriter, CapacityFromMeasuredFormatOverhead) {
     }
 }
 
+// Recovery's look at the sector the next session opens (docs/flash-log-format.md
+// "Recovery at boot"): a sector whose header is 0xFF but whose body is not (an erase cut
+// short, laid here byte by byte: one programmed byte in page 9) is not taken as erased,
+// so the writer erases it before the session's first page instead of programming over it.
+TEST(LogWriter, RecoveryDoesNotTakeASectorWithAnErasedHeaderOverDataAsErased) {
+    Rig rig(256u << 10, NorTiming::typical, 13);
+    std::uint32_t n = 0;
+    ASSERT_TRUE(rig.writer->begin_session(start_record(RingPolicy::overwrite_oldest)));
+    rig.record(200, n);
+    ASSERT_TRUE(rig.writer->end_session(lf::EndReason::button, 0, 0));
+    rig.run_until_flushed();
+    const RecoveryReport clean = rig.boot();
+    EXPECT_TRUE(clean.erased_ahead);  // erased ahead before the reset: taken as it is
+    const std::uint32_t ahead = (clean.head_sector + 1) % rig.chip.sector_count();
+    const std::uint32_t at = ahead * lf::kSectorSize + 9 * lf::kPageSize + 77;
+    rig.chip.write_enable();
+    const std::uint8_t zero = 0x00;
+    rig.chip.page_program(at, std::span(&zero, 1));
+    rig.clock.advance_to(rig.chip.current_op().end_us);
+    rig.chip.update();
+    ASSERT_EQ(rig.chip.contents()[at], 0x00);
+    const std::uint32_t erases = rig.chip.erase_count(ahead);
+
+    const RecoveryReport r = rig.boot();
+    EXPECT_FALSE(r.erased_ahead);
+    EXPECT_EQ(r.next_session_id, 2u);
+    ASSERT_TRUE(rig.writer->begin_session(start_record(RingPolicy::overwrite_oldest)));
+    n = 0;
+    rig.record(300, n);
+    ASSERT_TRUE(rig.writer->end_session(lf::EndReason::button, 0, 0));
+    rig.run_until_flushed();
+    EXPECT_EQ(rig.chip.erase_count(ahead), erases + 1);
+    EXPECT_EQ(rig.chip.counters().violations, 0u);
+    const auto log = rig.decode();
+    EXPECT_EQ(log.damaged_sectors, 0u);
+    EXPECT_EQ(log.damaged_pages, 0u);
+    ASSERT_EQ(log.sessions.size(), 2u);
+    EXPECT_TRUE(log.sessions[1].intact());
+    expect_frames_exact(log.sessions[1], 0, 300);
+}
+
 }  // namespace
