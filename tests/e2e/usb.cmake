@@ -19,7 +19,7 @@ set_tests_properties(usb.descriptors usb.bad_traffic PROPERTIES LABELS usb TIMEO
 
 # End to end: every session downloaded through libusb equals the simulator's flash
 # bytes; an unplug mid-download keeps the partial file and the next run resumes it.
-foreach(t download unplug_resume throughput)
+foreach(t download unplug_resume unplug_points throughput)
     add_test(NAME usb.${t}
              COMMAND /bin/sh ${KINELOG_ROOT}/tests/e2e/usb/${t}.sh $<TARGET_FILE_DIR:kinelog>
                      ${KINELOG_USB_IMAGE} ${KINELOG_USB_WORK}/${t})
@@ -37,7 +37,7 @@ set_tests_properties(usb.throughput PROPERTIES RUN_SERIAL TRUE)
 # Under the asan preset the programs run under the umockdev preload: ASan must not insist
 # on coming first, and the preload's own leak is suppressed by name (tests/e2e/usb/lsan.supp).
 if(KINELOG_SANITIZE)
-    set_tests_properties(usb.descriptors usb.bad_traffic usb.download usb.unplug_resume
+    set_tests_properties(usb.descriptors usb.bad_traffic usb.download usb.unplug_resume usb.unplug_points
         usb.walk_record PROPERTIES ENVIRONMENT
         "ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=1;LSAN_OPTIONS=suppressions=${KINELOG_ROOT}/tests/e2e/usb/lsan.supp")
     # Throughput under ASan measures the sanitizer, not the design: it is a Release benchmark.

@@ -29,7 +29,7 @@ test "$kept" -lt "$bytes"
 head -c "$kept" want-3 | cmp - out/session-3/session.klog.part
 "$bin/kinelog-sim" attach --image "$image" -- "$bin/kinelog" download -o out --session 3 2> resume.err
 cat resume.err
-grep -q "resuming at byte $kept" resume.err
+grep -q "resuming at byte $((kept - kept % 256)) " resume.err
 cmp out/session-3/session.klog want-3
 test ! -f out/session-3/session.klog.part
 echo "unplug_resume: resumed at $kept and finished bit-identical ($bytes bytes)"

@@ -41,6 +41,51 @@ void check_partial(const fs::path& part, const Job& job, std::uint64_t have) {
                              " (remove it, or download into another directory)");
 }
 
+/// How much of a partial session file can be kept: the longest run of whole pages from
+/// its start that check as the log format says (each sector's header valid and naming
+/// the session, each page's records whole with their CRCs and the space after the last
+/// one erased). A byte changed in the file since it was written is fetched again instead
+/// of being kept behind the resumed bytes, and so is the page the unplug cut short. A page the
+/// flash itself holds damaged is fetched again too, which costs time, not correctness.
+std::uint64_t verified_length(const fs::path& part, const Job& job, std::uint64_t have,
+                              std::string& why) {
+    if (!job.session_id) return have;  // a whole image holds foreign and erased sectors
+    std::ifstream in(part, std::ios::binary);
+    std::array<std::uint8_t, logfmt::kPageSize> page{};
+    std::uint64_t good = 0;
+    while (good + logfmt::kPageSize <= have) {
+        if (!in.read(reinterpret_cast<char*>(page.data()), page.size())) {
+            why = "unreadable";
+            return good;
+        }
+        const bool first = good % logfmt::kSectorSize == 0;
+        if (first) {
+            logfmt::SectorHeader h{};
+            if (logfmt::decode_sector_header(page.data(), h) != logfmt::HeaderStatus::valid ||
+                h.session_id != *job.session_id) {
+                why = "a sector header that fails its check";
+                return good;
+            }
+        }
+        logfmt::PageReader reader(page.data(), first ? logfmt::kSectorHeaderSize : 0);
+        const std::uint8_t* rec = nullptr;
+        logfmt::RecordHeader rh{};
+        logfmt::RecordStatus rs{};
+        while (reader.next(rec, rh, rs)) {
+        }
+        if (rs != logfmt::RecordStatus::end_of_page) {
+            why = std::string("a record: ") + logfmt::to_string(rs);
+            return good;
+        }
+        if (!logfmt::is_erased(page.data() + reader.offset(), page.size() - reader.offset())) {
+            why = "programmed bytes after the page's last record";
+            return good;
+        }
+        good += logfmt::kPageSize;
+    }
+    return good;
+}
+
 /// Returns true when the file was fetched now (in whole or finishing a partial file),
 /// false when a complete file was already there.
 bool fetch(DeviceClient& client, const Job& job, std::uint32_t log_size, const DownloadOptions& o,
@@ -70,6 +115,18 @@ bool fetch(DeviceClient& client, const Job& job, std::uint32_t log_size, const D
             throw InputError(part.string(), 0, 0,
                              "partial download is longer than the session: remove it");
         check_partial(part, job, have);
+        std::string why;
+        const std::uint64_t good = verified_length(part, job, have, why);
+        if (good < have) {
+            // A page cut short by the unplug is fetched again without a word.
+            if (o.progress && !why.empty())
+                std::fprintf(stderr,
+                             "%s: %s: byte %llu on fails its check (%s) and is fetched again\n",
+                             job.label.c_str(), part.string().c_str(),
+                             static_cast<unsigned long long>(good), why.c_str());
+            fs::resize_file(part, good);
+            have = good;
+        }
         if (have > 0) ++summary.files_resumed;
     }
     std::FILE* out = std::fopen(part.string().c_str(), have > 0 ? "ab" : "wb");
