@@ -147,8 +147,8 @@ TEST(LogSectors, AHeaderFailingItsCrcOrMagicMakesTheSectorUntrusted) {
     const std::uint32_t n0 = fill_sector(img.data(), 0, 0, 0, 16);
     fill_sector(img.data() + kSector, 1, n0, 1, 16);
     fill_sector(img.data() + 2 * kSector, 2, 2 * n0, 2, 16);
-    img[kSector + 16] ^= 0x01;      // sector 1: first_frame_index, covered by the CRC
-    img[2 * kSector + 0] = 0xFF;    // sector 2: magic's first byte erased
+    img[kSector + 16] ^= 0x01;    // sector 1: first_frame_index, covered by the CRC
+    img[2 * kSector + 0] = 0xFF;  // sector 2: magic's first byte erased
     const DecodedLog log = decode_log(img);
     EXPECT_EQ(log.valid_sectors, 1u);
     EXPECT_EQ(log.damaged_sectors, 2u);
