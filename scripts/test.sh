@@ -40,6 +40,10 @@ echo "host-only: kinelog links neither umockdev nor GoogleTest ($((SECONDS - sta
 
 echo "== test: default preset"
 ctest --preset default -j "$jobs"
+# The mutation check ran with the rest (ctest label "mutant", docs/testing.md): show
+# which test killed each mutant (a surviving mutant has already failed its ctest).
+echo "== mutation check: every mutant killed"
+grep -h "killed by test" build/Testing/Temporary/LastTest.log | sed 's/^[0-9]*: *//' | sort -u
 
 echo "== build: asan preset (host + simulator under ASan/UBSan)"
 cmake --preset asan
