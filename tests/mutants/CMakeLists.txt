@@ -19,6 +19,7 @@ function(kinelog_mutant name)
         KINELOG_SHARED_DATA="${KINELOG_SHARED_DATA}"
         KINELOG_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
     target_link_libraries(${target} PRIVATE ${M_LIBS} kinelog_warnings)
+    target_compile_options(${target} PRIVATE -g0)  # no debug information: half the compile
     add_test(NAME mutant.${name}
              COMMAND ${CMAKE_COMMAND} -DNAME=${name} -DFAULT=${M_FAULT} -DKIND=${M_KIND}
                      -DFILTER=${M_FILTER} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DTARGET=${target}
