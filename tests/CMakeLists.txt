@@ -8,6 +8,7 @@
 #   e2e/       both programs end to end: command lines, USB, sync bench, report, demo
 #   firmware/  the target images: QEMU runs, budgets, no semihosting
 #   bench/     the kinematics benchmark (support/: a helper it shares with tests/host)
+#   mutants/   the mutation check: faults compiled in, which the named tests must catch
 # board, fwapp, host and sim are GoogleTest executables; fwapp, host and sim drive the simulator.
 include(GoogleTest)
 # kinelog_add_cli_test (exit status and output both) and kinelog_add_skipped_tests (a test
@@ -55,3 +56,4 @@ add_subdirectory(sim)
 add_subdirectory(e2e)
 add_subdirectory(firmware)
 add_subdirectory(bench)
+add_subdirectory(mutants)
