@@ -1,8 +1,13 @@
 // C3D reader and writer: the real Qualisys file, every processor format and data kind
-// made from it by the writer, and malformed images with the message they must give.
+// made from it by the writer, the writer's bytes and the reader's values against bytes
+// taken from the C3D User Guide by hand (so that a fault shared by writer and reader, which
+// a round trip cannot see, shows), and malformed images with the message they must give.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -110,7 +115,10 @@ TEST_P(C3dFormats, ConvertedRealFileReadsBackTheSame) {
     const auto [proc, float_data] = GetParam();
     const c3d::File& f = qualisys();
     const auto image = c3d::serialise(f, proc, float_data);
-    EXPECT_EQ(image[param_start(image) + 3], static_cast<std::uint8_t>(proc));
+    // The processor byte as the C3D User Guide numbers it (83 + 1 Intel, 2 DEC, 3 MIPS).
+    const std::uint8_t processor_byte =
+        proc == c3d::Processor::intel ? 84 : (proc == c3d::Processor::dec ? 85 : 86);
+    EXPECT_EQ(image[param_start(image) + 3], processor_byte);
     const c3d::File g = c3d::parse(image, "converted.c3d");
     EXPECT_EQ(g.processor, proc);
     EXPECT_EQ(g.float_data, float_data);
@@ -166,6 +174,276 @@ TEST(C3d, DecFloatEncodingMatchesTheVaxLayout) {
     EXPECT_EQ(image[22], 0x00);
     EXPECT_EQ(image[23], 0x00);
 }
+
+// ---- bytes from the specification ----
+// C3D User Guide: 16-bit words are little-endian for Intel (processor byte 84) and DEC (85),
+// big-endian for MIPS (86); floats are IEEE 754 for Intel and MIPS (in the integers' byte
+// order) and VAX F_floating for DEC: sign, 8-bit exponent with bias 128, 23 fraction bits of
+// a mantissa 0.1f (value = 0.1f x 2^(e - 128)), stored as two little-endian 16-bit words,
+// the one with sign and exponent first. Each value below was encoded by hand from that
+// (1.0 = 0.5 x 2^1: e = 129, word 0x4080; -2.5 = -0.625 x 2^2: e = 130, word 0xC120;
+// 100.0 = 0.78125 x 2^7: e = 135, word 0x43C8; 0.5: e = 128, word 0x4000), and a VAX zero
+// is all-zero bytes.
+namespace {
+
+struct SpecFloat {
+    float value;
+    std::array<std::uint8_t, 4> dec, mips;
+};
+constexpr std::array<SpecFloat, 6> kSpecFloats{{
+    {1.0f, {0x80, 0x40, 0x00, 0x00}, {0x3f, 0x80, 0x00, 0x00}},
+    {-2.5f, {0x20, 0xc1, 0x00, 0x00}, {0xc0, 0x20, 0x00, 0x00}},
+    {100.0f, {0xc8, 0x43, 0x00, 0x00}, {0x42, 0xc8, 0x00, 0x00}},
+    {0.5f, {0x00, 0x40, 0x00, 0x00}, {0x3f, 0x00, 0x00, 0x00}},
+    {-1.0f, {0x80, 0xc0, 0x00, 0x00}, {0xbf, 0x80, 0x00, 0x00}},
+    {0.0f, {0x00, 0x00, 0x00, 0x00}, {0x00, 0x00, 0x00, 0x00}},
+}};
+
+std::array<std::uint8_t, 4> spec_float(float v, c3d::Processor proc) {
+    for (const SpecFloat& f : kSpecFloats)
+        if (std::bit_cast<std::uint32_t>(f.value) == std::bit_cast<std::uint32_t>(v))
+            return proc == c3d::Processor::dec ? f.dec : f.mips;
+    ADD_FAILURE() << v << " is not in the table of hand-encoded floats";
+    return {};
+}
+
+// Two frames of two points (x, y, z, residual; a negative residual: invalid), in values
+// the table holds.
+constexpr float kSpecPoints[2][2][4] = {
+    {{1.0f, -2.5f, 100.0f, 0.5f}, {-1.0f, 0.5f, 1.0f, 0.0f}},
+    {{0.5f, 1.0f, -2.5f, -1.0f}, {100.0f, -1.0f, 0.5f, 1.0f}},
+};
+
+// A C3D file built byte by byte from the User Guide, not by the writer: the header block,
+// one parameter block (group POINT and its parameters USED, SCALE, RATE, DATA_START,
+// FRAMES, LABELS, UNITS; UNITS locked and last, its offset word 0), float point data.
+std::vector<std::uint8_t> hand_built(c3d::Processor proc) {
+    std::vector<std::uint8_t> b(3 * 512, 0);
+    auto w16 = [&](std::size_t at, std::uint16_t v) {
+        const auto hi = static_cast<std::uint8_t>(v >> 8), lo = static_cast<std::uint8_t>(v);
+        b[at] = proc == c3d::Processor::mips ? hi : lo;
+        b[at + 1] = proc == c3d::Processor::mips ? lo : hi;
+    };
+    auto f32 = [&](std::size_t at, float v) {
+        const auto bytes = spec_float(v, proc);
+        std::copy(bytes.begin(), bytes.end(), b.begin() + static_cast<std::ptrdiff_t>(at));
+    };
+    // Header: word 1 parameter block 2 and key 0x50, word 2 points, 3 analog values per
+    // frame, 4 first frame, 5 last frame, 6 interpolation gap, 7-8 scale (negative: float
+    // data), 9 data start block, 10 analog samples per frame, 11-12 frame rate.
+    b[0] = 2;
+    b[1] = 0x50;
+    w16(2, 2);
+    w16(4, 0);
+    w16(6, 1);
+    w16(8, 2);
+    w16(10, 0);
+    f32(12, -1.0f);
+    w16(16, 3);
+    w16(18, 0);
+    f32(20, 100.0f);
+    // Parameter header: two reserved bytes (0x01, 0x50 by convention), the number of
+    // parameter blocks, the processor type.
+    std::size_t at = 512;
+    b[at++] = 0x01;
+    b[at++] = 0x50;
+    b[at++] = 1;
+    b[at++] = proc == c3d::Processor::dec ? 85 : 86;
+    // A record: signed name length (negative: locked), group id (negative for a group),
+    // the name, a 16-bit offset from that word to the next record (0 for the last), then
+    // for a parameter its type (-1 char, 2 int16, 4 float), dimensions and data, and a
+    // description (length byte, no text here).
+    auto record = [&](std::int8_t nchars, std::int8_t id, const std::string& name,
+                      const std::vector<std::uint8_t>& body, bool last) {
+        b[at++] = static_cast<std::uint8_t>(nchars);
+        b[at++] = static_cast<std::uint8_t>(id);
+        for (char c : name) b[at++] = static_cast<std::uint8_t>(c);
+        w16(at, last ? 0 : static_cast<std::uint16_t>(body.size() + 3));
+        at += 2;
+        for (std::uint8_t v : body) b[at++] = v;
+        b[at++] = 0;  // description length
+    };
+    auto int_body = [&](std::uint16_t v) {
+        std::vector<std::uint8_t> body{0x02, 0x00, 0, 0};
+        const auto hi = static_cast<std::uint8_t>(v >> 8), lo = static_cast<std::uint8_t>(v);
+        body[2] = proc == c3d::Processor::mips ? hi : lo;
+        body[3] = proc == c3d::Processor::mips ? lo : hi;
+        return body;
+    };
+    auto float_body = [&](float v) {
+        std::vector<std::uint8_t> body{0x04, 0x00};
+        const auto bytes = spec_float(v, proc);
+        body.insert(body.end(), bytes.begin(), bytes.end());
+        return body;
+    };
+    auto chars_body = [](const std::vector<std::uint8_t>& dims, const std::string& text) {
+        std::vector<std::uint8_t> body;
+        body.push_back(0xff);
+        body.push_back(static_cast<std::uint8_t>(dims.size()));
+        for (std::uint8_t d : dims) body.push_back(d);
+        for (char c : text) body.push_back(static_cast<std::uint8_t>(c));
+        return body;
+    };
+    record(5, -1, "POINT", {}, false);
+    record(4, 1, "USED", int_body(2), false);
+    record(5, 1, "SCALE", float_body(-1.0f), false);
+    record(4, 1, "RATE", float_body(100.0f), false);
+    record(10, 1, "DATA_START", int_body(3), false);
+    record(6, 1, "FRAMES", int_body(2), false);
+    record(6, 1, "LABELS", chars_body({4, 2}, "LHEERHEE"), false);
+    record(-5, 1, "UNITS", chars_body({2}, "mm"), true);
+    // Point data from block 3: per frame, per point, X Y Z residual.
+    at = 1024;
+    for (const auto& frame : kSpecPoints)
+        for (const auto& point : frame)
+            for (float v : point) {
+                f32(at, v);
+                at += 4;
+            }
+    return b;
+}
+
+// The same content as a File, for the writer.
+c3d::File spec_file() {
+    c3d::File f;
+    f.point_rate = 100.0;
+    f.first_frame = 1;
+    f.frame_count = 2;
+    f.point_count = 2;
+    f.labels = {"LHEE", "RHEE"};
+    f.units = "mm";
+    f.groups.push_back(c3d::Group{"POINT", "", 1, false});
+    auto parameter = [&](const char* name, std::int8_t type, std::vector<std::uint8_t> dims) {
+        c3d::Parameter p;
+        p.group = "POINT";
+        p.name = name;
+        p.type = type;
+        p.dims = std::move(dims);
+        f.parameters.push_back(p);
+        return &f.parameters.back();
+    };
+    parameter("RATE", 4, {})->floats = {100.0f};
+    parameter("SCALE", 4, {})->floats = {-1.0f};
+    const std::string labels = "LHEERHEE", units = "mm";
+    parameter("LABELS", -1, {4, 2})->bytes.assign(labels.begin(), labels.end());
+    parameter("UNITS", -1, {2})->bytes.assign(units.begin(), units.end());
+    for (const auto& frame : kSpecPoints)
+        for (const auto& p : frame) f.points.push_back(c3d::PointSample{p[0], p[1], p[2], p[3]});
+    return f;
+}
+
+std::string hex(const std::vector<std::uint8_t>& image, std::size_t at, std::size_t n) {
+    std::string s;
+    char buf[4];
+    for (std::size_t i = 0; i < n; ++i) {
+        std::snprintf(buf, sizeof buf, "%02x ", image[at + i]);
+        s += buf;
+    }
+    return s;
+}
+
+class C3dSpecification : public ::testing::TestWithParam<c3d::Processor> {};
+
+}  // namespace
+
+// The reader decodes a DEC or MIPS file written by hand from the specification.
+TEST_P(C3dSpecification, ReaderDecodesAHandBuiltFile) {
+    const c3d::Processor proc = GetParam();
+    const c3d::File f = c3d::parse(hand_built(proc), "hand-built.c3d");
+    EXPECT_EQ(f.processor, proc);
+    EXPECT_TRUE(f.float_data);
+    EXPECT_EQ(f.point_scale, -1.0f);
+    EXPECT_EQ(f.point_rate, 100.0);
+    EXPECT_EQ(f.point_count, 2u);
+    EXPECT_EQ(f.first_frame, 1u);
+    EXPECT_EQ(f.frame_count, 2u);
+    EXPECT_EQ(f.analog_per_frame, 0u);
+    EXPECT_EQ(f.labels, (std::vector<std::string>{"LHEE", "RHEE"}));
+    EXPECT_EQ(f.units, "mm");
+    const c3d::Parameter* units = f.find("POINT", "UNITS");
+    ASSERT_NE(units, nullptr);
+    EXPECT_TRUE(units->locked);
+    const c3d::Parameter* used = f.find("POINT", "USED");
+    ASSERT_NE(used, nullptr);
+    EXPECT_EQ(used->ints, (std::vector<std::int16_t>{2}));
+    ASSERT_EQ(f.points.size(), 4u);
+    for (std::size_t fr = 0; fr < 2; ++fr)
+        for (std::size_t i = 0; i < 2; ++i) {
+            const c3d::PointSample& s = f.at(fr, i);
+            const float* want = kSpecPoints[fr][i];
+            EXPECT_EQ(s.valid(), want[3] >= 0.0f) << "frame " << fr << " point " << i;
+            if (!s.valid()) continue;
+            EXPECT_EQ(s.x, want[0]) << "frame " << fr << " point " << i;
+            EXPECT_EQ(s.y, want[1]) << "frame " << fr << " point " << i;
+            EXPECT_EQ(s.z, want[2]) << "frame " << fr << " point " << i;
+            EXPECT_EQ(s.residual, want[3]) << "frame " << fr << " point " << i;
+        }
+}
+
+// The writer's bytes, literally: the header words, the parameter header and its first
+// records, and the first point of the data, as the specification lays them out.
+TEST_P(C3dSpecification, WriterBytesAreTheSpecifications) {
+    const c3d::Processor proc = GetParam();
+    const bool mips = proc == c3d::Processor::mips;
+    const auto image = c3d::serialise(spec_file(), proc, true);
+    ASSERT_EQ(image.size(), 3u * 512u);
+    auto bytes = [](std::initializer_list<int> v) {
+        std::vector<std::uint8_t> out;
+        for (int x : v) out.push_back(static_cast<std::uint8_t>(x));
+        return out;
+    };
+    auto expect_at = [&](std::size_t at, const std::vector<std::uint8_t>& want, const char* what) {
+        EXPECT_EQ(hex(image, at, want.size()), hex(want, 0, want.size()))
+            << what << " at byte " << at;
+    };
+    // Header words 1-12: block 2 + key, 2 points, no analog, frames 1-2, gap 0, scale -1.0,
+    // data from block 3, no analog samples, 100 Hz.
+    const auto header =
+        mips ? bytes({0x02, 0x50, 0x00, 0x02, 0x00, 0x00, 0x00, 0x01, 0x00, 0x02, 0x00, 0x00,
+                      0xbf, 0x80, 0x00, 0x00, 0x00, 0x03, 0x00, 0x00, 0x42, 0xc8, 0x00, 0x00})
+             : bytes({0x02, 0x50, 0x02, 0x00, 0x00, 0x00, 0x01, 0x00, 0x02, 0x00, 0x00, 0x00,
+                      0x80, 0xc0, 0x00, 0x00, 0x03, 0x00, 0x00, 0x00, 0xc8, 0x43, 0x00, 0x00});
+    expect_at(0, header, "header words 1-12");
+    // Parameter header: reserved 0x01 0x50, one block, processor 85 (DEC) or 86 (MIPS).
+    expect_at(512, bytes({0x01, 0x50, 0x01, mips ? 0x56 : 0x55}), "parameter header");
+    // Group POINT (id 1, no description): offset 3 to the next record.
+    expect_at(
+        516,
+        bytes({0x05, 0xff, 'P', 'O', 'I', 'N', 'T', mips ? 0x00 : 0x03, mips ? 0x03 : 0x00, 0x00}),
+        "group POINT");
+    // POINT:RATE, float 100.0: offset 9, type 4, no dimensions, the value, no description.
+    const auto rate = mips ? bytes({0x42, 0xc8, 0x00, 0x00}) : bytes({0xc8, 0x43, 0x00, 0x00});
+    auto rate_record =
+        bytes({0x04, 0x01, 'R', 'A', 'T', 'E', mips ? 0x00 : 0x09, mips ? 0x09 : 0x00, 0x04, 0x00});
+    rate_record.insert(rate_record.end(), rate.begin(), rate.end());
+    rate_record.push_back(0x00);
+    expect_at(526, rate_record, "parameter POINT:RATE");
+    // POINT:SCALE, the scale factor -1.0 (float data), the next record.
+    const auto scale = mips ? bytes({0xbf, 0x80, 0x00, 0x00}) : bytes({0x80, 0xc0, 0x00, 0x00});
+    auto scale_record = bytes(
+        {0x05, 0x01, 'S', 'C', 'A', 'L', 'E', mips ? 0x00 : 0x09, mips ? 0x09 : 0x00, 0x04, 0x00});
+    scale_record.insert(scale_record.end(), scale.begin(), scale.end());
+    scale_record.push_back(0x00);
+    expect_at(541, scale_record, "parameter POINT:SCALE");
+    // The first frame's two points, X Y Z residual each.
+    std::vector<std::uint8_t> data;
+    for (const auto& p : kSpecPoints[0])
+        for (float v : p) {
+            const auto b = spec_float(v, proc);
+            data.insert(data.end(), b.begin(), b.end());
+        }
+    expect_at(1024, data, "frame 1");
+    // And the reader reads the writer's file back to the same labels and values.
+    const c3d::File g = c3d::parse(image, "written.c3d");
+    EXPECT_EQ(g.labels, (std::vector<std::string>{"LHEE", "RHEE"}));
+    EXPECT_EQ(g.units, "mm");
+}
+
+INSTANTIATE_TEST_SUITE_P(DecAndMips, C3dSpecification,
+                         ::testing::Values(c3d::Processor::dec, c3d::Processor::mips),
+                         [](const ::testing::TestParamInfo<c3d::Processor>& param_info) {
+                             return std::string(c3d::processor_name(param_info.param));
+                         });
 
 TEST(C3dErrors, FileTooShort) {
     expect_error(std::vector<std::uint8_t>(100, 0), {"byte 100", "too short"});
