@@ -4,9 +4,14 @@
 // sums of the conversions the ADC model made (its --dump-adc); `--volts` is within half
 // a 12-bit LSB of the capture at the sampling instants (the mean over a frame's 16 hold
 // instants, which is what a boxcar frame measures; docs/simulated-logger.md).
+// The ADC's timing is checked against a truth of its own: a capture of triangle waves
+// (piecewise linear, so the model's linear interpolation is exact) whose frame counts are
+// computed in closed form at the conversion instants docs/sampling.md gives, not by the
+// model's code; a hold instant moved by a fraction of a microsecond changes counts.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -66,6 +71,12 @@ std::vector<std::vector<T>> read_csv(const std::string& path, std::string& heade
     }
     return rows;
 }
+
+// docs/sampling.md "Timing within a frame": channel k of a scan triggered at t is held at
+// t + (k x 156 + 144) / 21 MHz; scans every 625 us, 16 to a frame of 10 ms.
+double documented_hold_offset_s(std::size_t k) { return (double(k) * 156.0 + 144.0) / 21e6; }
+constexpr double kDocumentedScanPeriodS = 625e-6;
+constexpr std::uint64_t kDocumentedFramePeriodUs = 10'000;
 
 double interpolate(const std::vector<double>& v, double dt, double t) {
     const double x = t / dt;
@@ -142,9 +153,8 @@ TEST(RoundTrip, TenMinuteWalkCountsBitExactVoltsWithinHalfAnLsb) {
         for (std::size_t c = 0; c < host::kCaptureChannels; ++c) {
             double mean = 0.0;
             for (std::uint32_t s = 0; s < sampling::kOversampling; ++s) {
-                const double t =
-                    double(b.first_trigger_us + std::uint64_t{s} * sampling::kScanPeriodUs) * 1e-6 +
-                    sampling::adc_hold_offset_s(static_cast<std::uint32_t>(c));
+                const double t = double(b.first_trigger_us) * 1e-6 +
+                                 double(s) * kDocumentedScanPeriodS + documented_hold_offset_s(c);
                 // The ADC clips at its rails before it converts (none expected in a walk:
                 // counted, so a clipped walk would show).
                 const double v = interpolate(in.volts[c], dt, t);
@@ -166,6 +176,94 @@ TEST(RoundTrip, TenMinuteWalkCountsBitExactVoltsWithinHalfAnLsb) {
         clipped);
     // Half an LSB, plus the CSV's printed precision.
     EXPECT_LE(worst_lsb, 0.5 + 1e-3);
+    fs::remove_all(dir);
+}
+
+// Triangle waves between 0.15 V and 3.15 V, channel c with a half period of kHalf[c]
+// capture samples (100 Hz), so that every corner is a capture sample and the capture's
+// values are whole millivolts; the battery pin sees the simulated cell's 3.9 V / 2.
+constexpr std::array<int, 10> kHalf{20, 24, 25, 30, 40, 50, 60, 75, 100, 120};
+double triangle_volts(std::size_t c, double t_s) {
+    const double period = 2.0 * kHalf[c] / 100.0;
+    const double u = t_s / period - std::floor(t_s / period);
+    return 0.15 + 3.0 * (u < 0.5 ? 2.0 * u : 2.0 - 2.0 * u);
+}
+
+TEST(RoundTrip, TriangleCaptureCountsAtTheDocumentedConversionInstants) {
+    const fs::path dir =
+        fs::temp_directory_path() / ("kinelog_round_trip_tri_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string bin = KINELOG_BIN_DIR;
+    const std::string capture = (dir / "triangle.csv").string();
+    const std::string image = (dir / "triangle.img").string();
+    const std::string dump = (dir / "adc.csv").string();
+    const std::string counts = (dir / "counts.csv").string();
+    host::Capture in;
+    for (int k = 0; k <= 2000; ++k) {  // 20 s
+        host::CaptureFrame f;
+        f.time_s = k / 100.0;
+        for (std::size_t c = 0; c < host::kCaptureChannels; ++c) {
+            const int m = k % (2 * kHalf[c]);  // exact at the samples: whole millivolts
+            const int mv = 150 + (3000 / kHalf[c]) * (m < kHalf[c] ? m : 2 * kHalf[c] - m);
+            f.volts[c] = mv / 1000.0;
+        }
+        in.push_back(f);
+    }
+    host::write_capture_csv(capture, in);
+    ASSERT_EQ(run(bin + "/kinelog-sim record --quiet --capture " + capture + " --flash " + image +
+                  " --chip small:1024 --press 0.5 19.5 --dump-adc " + dump),
+              0);
+    ASSERT_EQ(run(bin + "/kinelog export " + image + " --counts -o " + counts), 0);
+
+    // The conversion instants: the dump gives the first trigger of the run's first block
+    // only; every later block is 10 ms on, and frame i is block i + 5 (5 settling blocks).
+    const std::vector<sim::AdcDumpRow> blocks = sim::read_adc_dump(dump);
+    ASSERT_GT(blocks.size(), 10u);
+    const std::uint64_t first_us = blocks.front().first_trigger_us;
+    for (std::size_t j = 0; j < blocks.size(); ++j) {
+        ASSERT_EQ(blocks[j].block, j);
+        ASSERT_EQ(blocks[j].first_trigger_us, first_us + j * kDocumentedFramePeriodUs) << j;
+    }
+    constexpr std::size_t kSettling = 5;
+    // A code is the nearest of 4096 steps of 3.3 V (docs/sampling.md), clipped to 0..4095.
+    constexpr double kLsb = 3.3 / 4096.0;
+    std::string header;
+    const auto rows = read_csv<long long>(counts, header);
+    ASSERT_EQ(rows.size(), blocks.size() - kSettling);
+    std::size_t near_a_step = 0, mismatched = 0;
+    long long worst = 0;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        ASSERT_EQ(rows[i].size(), 12u);
+        const double block_s = double(first_us + (i + kSettling) * kDocumentedFramePeriodUs) * 1e-6;
+        for (std::size_t c = 0; c <= host::kCaptureChannels; ++c) {
+            long long want = 0;
+            int slack = 0;  // conversions within 1e-6 LSB of a rounding step: either code
+            for (int s = 0; s < 16; ++s) {
+                const double t = block_s + s * kDocumentedScanPeriodS + documented_hold_offset_s(c);
+                const double v = c == host::kCaptureChannels ? 3.9 / 2.0 : triangle_volts(c, t);
+                const double x = std::clamp(v, 0.0, 3.3) / kLsb + 0.5;
+                want += std::min(4095LL, static_cast<long long>(std::floor(x)));
+                if (std::abs(x - std::round(x)) < 1e-6) ++slack;
+            }
+            near_a_step += std::size_t(slack);
+            const long long got = rows[i][c + 1];
+            const long long diff = std::abs(got - want);
+            if (diff > slack) {
+                ++mismatched;
+                worst = std::max(worst, diff);
+                if (mismatched <= 5) {
+                    ADD_FAILURE() << "frame " << i << " channel " << c << ": count " << got
+                                  << ", closed form " << want;
+                }
+            }
+        }
+    }
+    std::printf(
+        "[round-trip] triangle capture: %zu frames x 11 channels against closed-form counts at "
+        "the documented instants; %zu differ (worst by %lld), %zu conversions within 1e-6 LSB of "
+        "a step\n",
+        rows.size(), mismatched, worst, near_a_step);
+    EXPECT_EQ(mismatched, 0u);
     fs::remove_all(dir);
 }
 
