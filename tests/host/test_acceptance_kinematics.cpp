@@ -4,14 +4,17 @@
 //  - Noise-free: the generator's exact signals (--ideal) with the unit's exact calibration
 //    reproduce the truth: the estimators (no low-pass) against the exact truth, every
 //    quantity's RMS error under 1 % of its peak-to-peak range away from the first and last
-//    second. Through the paper's 3 Hz filter against the truth low-passed the same way, the
+//    second. Through the paper's 3 Hz filter against the truth low-passed by scipy
+//    (scipy_lowpass.py: butter + sosfiltfilt, not the project's dsp code, so that a fault of
+//    the filter design or the zero-phase pass shows instead of cancelling), the
 //    quantities linear in the filtered signals (angles, rates, Eq. 4) and the paper's knee
 //    acceleration (acc_t) meet the same 1 %; the other knee components are printed only: the
 //    paper filters the raw signals and then rotates by the filtered angle, which does not
 //    commute with low-passing the true global acceleration (several % at 4.6 km/h).
 //  - Table 2: realistic signals at the paper's five speeds, calibrated by kinelog calibrate
-//    from the generator's own calibration captures: RMS at or below and CMC at or above
-//    the paper's Table 2 at that speed (paper_results.hpp, the one copy of the paper's figures).
+//    from the generator's own calibration captures, against the truth low-passed by scipy:
+//    RMS at or below and CMC at or above the paper's Table 2 at that speed (paper_results.hpp,
+//    the one copy of the paper's figures).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -36,6 +39,8 @@ using kinelog::host::KinematicsQuantity;
 const std::string kSim = std::string(KINELOG_BIN_DIR) + "/kinelog-sim";
 const std::string kHost = std::string(KINELOG_BIN_DIR) + "/kinelog";
 const std::string kWinter = std::string(KINELOG_SHARED_DATA) + "/winter/winter-normal-cadence.csv";
+const std::string kPython = KINELOG_DEBIAN_PYTHON3;  // Debian's, with scipy
+const std::string kScipyLowpass = KINELOG_SCIPY_LOWPASS;
 constexpr double kWalkSeconds = 40.0;
 
 class KinematicsAcceptance : public ::testing::Test {
@@ -64,6 +69,14 @@ class KinematicsAcceptance : public ::testing::Test {
             FAIL() << command << "\nexit " << (WIFEXITED(rc) ? WEXITSTATUS(rc) : -1) << ":\n"
                    << text.str();
         }
+    }
+
+    // The truth IN low-passed at 3 Hz (6th order, zero phase) by scipy into OUT.
+    void scipy_lowpass(const std::string& in, const std::string& out) {
+        if (kPython.find("NOTFOUND") != std::string::npos) {
+            FAIL() << "/usr/bin/python3 (Debian's, with scipy) not found: run scripts/setup.sh";
+        }
+        run(kPython + " " + kScipyLowpass + " " + in + " " + out + " 3 6");
     }
 
     nlohmann::json compare_json(const std::string& ref, const std::string& est,
@@ -115,7 +128,7 @@ TEST_F(KinematicsAcceptance, NoiseFreeSignalsReproduceTheTruth) {
                                  " --duration " + std::to_string(kWalkSeconds) + " --winter " +
                                  kWinter + " -o " + path("walk.csv");
         run(walk + " --truth " + path("truth.csv") + " --true-calibration " + path("ideal.json"));
-        run(walk + " --truth " + path("truth-3hz.csv") + " --truth-lowpass 3");
+        scipy_lowpass(path("truth.csv"), path("truth-3hz.csv"));
         // The estimators alone (no low-pass, full rate) against the exact truth.
         run(kHost + " kinematics " + path("walk.csv") + " -c " + path("ideal.json") +
             " --no-filter --output-rate 0 -o " + path("raw.csv"));
@@ -177,7 +190,8 @@ TEST_F(KinematicsAcceptance, RealisticWalksAtFiveSpeedsMeetThePapersTable2) {
         const std::string speed = std::to_string(p.speed_kmh);
         run(kSim + " walk --seed " + std::to_string(kSeed) + " --speed " + speed + " --duration " +
             std::to_string(kWalkSeconds) + " --winter " + kWinter + " -o " + path("walk.csv") +
-            " --truth " + path("truth.csv") + " --truth-lowpass 3");
+            " --truth " + path("truth-raw.csv"));
+        scipy_lowpass(path("truth-raw.csv"), path("truth.csv"));
         run(kHost + " kinematics " + path("walk.csv") + " -c " + path("calibration.json") + " -o " +
             path("kin.csv"));
         if (HasFatalFailure()) return;
