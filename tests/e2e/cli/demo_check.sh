@@ -5,13 +5,18 @@
 # four quantities, each at or better than the paper's; the paper's figures in the summary
 # (from `kinelog compare --paper`) equal those in the report's Table 2 (both from
 # paper_results.hpp); the output ends with the report's path, and the report exists with
-# its Table 2.
-# Usage: demo_check.sh REPO_ROOT BIN_DIR OUT_DIR [RUNS]   (RUNS: 2, or 1)
+# its Table 2. And the summary's own RMS and CMC are not the program's word alone: each speed's
+# four are recomputed with numpy from the session's reference.csv and kinematics.csv
+# (tests/e2e/report/metrics.py, docs/reference.md's formulas, the lag from compare.json) and
+# must be the printed ones rounded to their last printed digit.
+# Usage: demo_check.sh REPO_ROOT BIN_DIR OUT_DIR [RUNS [PYTHON3]]   (RUNS: 2, or 1; PYTHON3:
+# Debian's, with numpy, default /usr/bin/python3)
 set -euo pipefail
 root=$1
 bin=$2
 out=$3
 runs=${4:-2}
+python=${5:-/usr/bin/python3}
 fail() { echo "FAIL (run $run): $*"; exit 1; }
 speeds=(1.4 2.1 2.7 3.6 4.6)
 quantities=(shank.angle shank.omega knee.acc_t shank.alpha)
@@ -28,6 +33,13 @@ for run in $(seq 1 "$runs"); do
     for speed in "${speeds[@]}"; do
         block=$(printf '%s\n' "$summary" | awk -v s="--- $speed km/h" 'index($0, s) == 1 { on = 1; next } /^--- / { on = 0 } on')
         printf '%s\n' "$block" | grep -q "^the paper's Table 2 at $speed km/h" || fail "no Table 2 block at $speed km/h"
+        session=$(printf '%s\n' "$summary" | sed -n "s/^--- $speed km\/h (\(session-[0-9]*\))$/\1/p")
+        dir="$out/sessions/$session"
+        [ -n "$session" ] && [ -s "$dir/compare.json" ] || fail "$speed km/h: no session directory named in the summary"
+        lag=$("$python" -c 'import json, sys; print(repr(json.load(open(sys.argv[1]))["lag_s"]))' "$dir/compare.json") ||
+            fail "$python cannot read $dir/compare.json (Debian's python3 with numpy: scripts/setup.sh)"
+        recomputed=$("$python" "$root/tests/e2e/report/metrics.py" "$dir/reference.csv" "$dir/kinematics.csv" 1 "$lag") ||
+            fail "$speed km/h: metrics.py failed"
         for q in "${quantities[@]}"; do
             row=$(printf '%s\n' "$block" | awk -v q="$q" '$1 == q')
             [ -n "$row" ] || fail "$speed km/h: no $q line"
@@ -35,6 +47,17 @@ for run in $(seq 1 "$runs"); do
             [ "$(echo "$row" | awk '{ print NF }')" -eq 6 ] || fail "$speed km/h: malformed line '$row'"
             [ "$(echo "$row" | awk '{ print $6 }')" = yes ] || fail "$speed km/h: $q worse than the paper: '$row'"
             paper_in_summary+=("$(echo "$row" | awk '{ printf "%.6g %.6g", $2, $3 }')")
+            # This trial's RMS (printed %.4g) and CMC (%.4f) against numpy's, to half a unit
+            # in the last printed place (what rounding to that place allows).
+            mine=$(printf '%s\n' "$recomputed" | awk -v q="$q" '$1 == q { print $2, $4 }')
+            [ -n "$mine" ] || fail "$speed km/h: metrics.py has no $q"
+            echo "$row $mine" | awk '{
+                rms = $4; cmc = $5; want_rms = $7; want_cmc = $8
+                unit = 10 ^ (int(log(want_rms < 0 ? -want_rms : want_rms) / log(10) + 100) - 100 - 3)
+                d = rms - want_rms; if (d < 0) d = -d
+                c = cmc - want_cmc; if (c < 0) c = -c
+                exit !(d <= 0.5 * unit * (1 + 1e-6) && c <= 0.5e-4 * (1 + 1e-6)) }' ||
+                fail "$speed km/h: $q summary RMS, CMC '$(echo "$row" | awk '{ print $4, $5 }')', numpy $mine"
         done
     done
     last=$(tail -n 1 "$log")
@@ -52,6 +75,6 @@ for run in $(seq 1 "$runs"); do
         [ "${paper_in_summary[$i]}" = "${paper_in_report[$i]}" ] ||
             fail "paper value $i: summary '${paper_in_summary[$i]}', report '${paper_in_report[$i]}'"
     done
-    echo "run $run: ${#speeds[@]} speeds x ${#quantities[@]} quantities at or better than the paper; report $report"
+    echo "run $run: ${#speeds[@]} speeds x ${#quantities[@]} quantities at or better than the paper, RMS and CMC as numpy recomputes them; report $report"
 done
 echo ok
