@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "../support/generated_walk.hpp"
@@ -131,6 +132,102 @@ TEST(KinematicsPipeline, GivenStaticPeriodAndRezero) {
     EXPECT_NEAR(report.gyro_rezero[0], 0.0, 1e-9);
     const Errors e = errors_against_truth(k, walk, cfg.duration_s);
     EXPECT_LT(e.rms[0], 1e-3 * e.range[0]);
+}
+
+// An export of a sub-range starts at its own capture time; --static is in that time, so
+// the same standing period is found whatever the first sample's time is.
+TEST(KinematicsPipeline, GivenStaticPeriodIsInCaptureTime) {
+    GeneratedWalkConfig cfg;
+    cfg.duration_s = 12.0;
+    cfg.ideal = true;
+    const GeneratedWalk walk = generated_walk(cfg);
+    for (const double start : {100.0, 3600.25}) {
+        Capture shifted = walk.capture;
+        for (double& t : shifted.time_s) t += start;
+        PipelineOptions opt;
+        opt.static_period_s = std::array<double, 2>{start + 0.5, start + 2.5};
+        PipelineReport report;
+        const Kinematics k = run<double>(walk, opt, &report, &shifted);
+        EXPECT_FALSE(report.static_found_automatically);
+        EXPECT_NEAR(report.static_start_s, start + 0.5, 1e-9);
+        EXPECT_NEAR(report.static_end_s, start + 2.5, 1e-9);
+        // The standing period's gyro mean: zero for the exact signals; the walk's mean
+        // (what a period taken from the first sample + 100 s would give) is not.
+        EXPECT_NEAR(report.gyro_rezero[0], 0.0, 1e-9);
+        EXPECT_NEAR(report.gyro_rezero[1], 0.0, 1e-9);
+        ASSERT_GT(k.size(), 0u);
+        EXPECT_NEAR(k.time_s.front(), start, 1e-9);
+    }
+}
+
+TEST(KinematicsPipeline, RefusesStaticPeriodOutsideTheCapture) {
+    GeneratedWalkConfig cfg;
+    cfg.duration_s = 6.0;
+    cfg.ideal = true;
+    const GeneratedWalk walk = generated_walk(cfg);
+    Capture shifted = walk.capture;
+    for (double& t : shifted.time_s) t += 100.0;
+    // Before the start (seconds from the first sample, the old reading), past the end,
+    // straddling the end, reversed.
+    for (const auto& period : {std::array<double, 2>{0.5, 2.5}, std::array<double, 2>{200, 202},
+                               std::array<double, 2>{105, 107}, std::array<double, 2>{102, 101}}) {
+        PipelineOptions opt;
+        opt.static_period_s = period;
+        try {
+            run<double>(walk, opt, nullptr, &shifted);
+            ADD_FAILURE() << "no error for " << period[0] << ":" << period[1];
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(
+                          "is not inside the capture, which runs from 100 to 106 s"),
+                      std::string::npos)
+                << e.what();
+        }
+    }
+}
+
+// RMS error of one quantity against the truth over [from_s, to_s).
+double rms_between(const Kinematics& k, const GeneratedWalk& walk, KinematicsQuantity q,
+                   double from_s, double to_s) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    const auto c = static_cast<std::size_t>(q);
+    for (std::size_t i = 0; i < k.size(); ++i) {
+        if (k.time_s[i] < from_s || k.time_s[i] >= to_s) continue;
+        const double d = k.columns[c][i] - walk.truth_at(k.time_s[i]).values[c];
+        sum += d * d;
+        ++n;
+    }
+    return n ? std::sqrt(sum / static_cast<double>(n)) : std::numeric_limits<double>::infinity();
+}
+
+// The generator's gyro offsets drift (Realism::gyro_drift_v_per_min, up to 0.3 mV/min at
+// the pin, 1.6 mrad/s per minute): integrated from the first seconds' static period the
+// angle error grows with the square of the time, while the fused angle stays put.
+TEST(KinematicsPipeline, FusedAnglesDoNotDriftWhereThePapersDo) {
+    GeneratedWalkConfig cfg;
+    cfg.duration_s = 600.0;
+    const GeneratedWalk walk = generated_walk(cfg);
+    PipelineOptions paper_opt;
+    paper_opt.angle = kin::AngleMethod::paper;
+    const Kinematics paper = run<double>(walk, paper_opt);
+    const Kinematics fused = run<double>(walk, PipelineOptions{});
+    const Kinematics fused_fixed = run<fix_t>(walk, PipelineOptions{});
+    using Q = KinematicsQuantity;
+    for (const Q q : {Q::shank_angle, Q::thigh_angle, Q::knee_angle}) {
+        const double paper_last = rms_between(paper, walk, q, 540.0, 599.0);
+        const double fused_first = rms_between(fused, walk, q, 5.0, 65.0);
+        const double fused_last = rms_between(fused, walk, q, 540.0, 599.0);
+        const double fixed_last = rms_between(fused_fixed, walk, q, 540.0, 599.0);
+        std::printf(
+            "[drift] %s rms in the last minute: paper %.4f rad, fused %.4f rad (first "
+            "minute %.4f), fused Q16 %.4f rad\n",
+            std::string(name_of(q)).c_str(), paper_last, fused_last, fused_first, fixed_last);
+        EXPECT_LT(fused_last, 0.03);
+        EXPECT_LT(fixed_last, 0.03);
+        EXPECT_LT(fused_last, 2.0 * fused_first + 0.005);  // no growth over the ten minutes
+    }
+    // The contrast that makes the test able to fail: without the fusion the same walk drifts.
+    EXPECT_GT(rms_between(paper, walk, Q::shank_angle, 540.0, 599.0), 0.1);
 }
 
 TEST(KinematicsPipeline, FullRateOutput) {

@@ -251,4 +251,138 @@ T integration_offset(std::span<const T> t1, std::span<const T> r1, std::span<con
     return static_inclination(mt, mr) - mean(integrated_gyro);
 }
 
+/// How a segment's angle is obtained from its gyro.
+enum class AngleMethod : std::uint8_t {
+    /// The paper's: the gyro integrated from one static period (Eq. 7). Exact over a
+    /// trial, but any gyro bias left after the static period grows without bound.
+    paper,
+    /// The integrated gyro pulled towards the inclination that gravity gives whenever the
+    /// segment's proximal joint is nearly unaccelerated (InclinationFusion): no drift.
+    fused,
+};
+
+/// Settings of InclinationFusion (docs/kinematics.md "Drift-free angles").
+struct InclinationFusionSettings {
+    /// The proportional correction's time constant: an inclination error decays by 1/e
+    /// in this long of quiet samples. The integral term that estimates the gyro's bias
+    /// has the critically damped gain Ki = 1 / (4 tau^2).
+    double time_constant_s = 2.0;
+    /// Locked: the joint's acceleration, the joint's specific force (Eq. 2/3) less gravity
+    /// at the current angle, is at most this (m/s^2). Mid-stance and standing pass.
+    double max_joint_acceleration_m_s2 = 1.0;
+    /// Still: |omega| at most this (rad/s) and the joint's specific force within
+    /// max_still_force_error_m_s2 of g: re-anchors whatever the current angle's error.
+    double max_still_omega_rad_s = 0.1;
+    double max_still_force_error_m_s2 = 0.3;
+    /// Re-acquiring: after this long without a locked or still sample (0: always), samples
+    /// whose joint force is within max_reacquire_force_error_m_s2 of g in magnitude also
+    /// correct, until locked again.
+    double reacquire_after_s = 2.0;
+    double max_reacquire_force_error_m_s2 = 1.0;
+    /// Estimate and remove the gyro's bias (the integral term).
+    bool estimate_bias = true;
+};
+
+/// The shank's settings: its proximal joint, the knee, accelerates by several m/s^2 in
+/// swing, often with |s0| close to g, so only the locked test (the whole acceleration
+/// vector small) is trusted while walking.
+inline constexpr InclinationFusionSettings kShankFusionSettings{};
+/// The thigh's: the hip accelerates little through the whole cycle (a few tenths of g,
+/// mostly along the thigh), so every sample with |s0| within 1 m/s^2 of g corrects.
+inline constexpr InclinationFusionSettings kThighFusionSettings{
+    .time_constant_s = 2.0,
+    .max_joint_acceleration_m_s2 = 1.0,
+    .max_still_omega_rad_s = 0.1,
+    .max_still_force_error_m_s2 = 0.3,
+    .reacquire_after_s = 0.0,
+    .max_reacquire_force_error_m_s2 = 1.0,
+    .estimate_bias = true,
+};
+
+/// Drift-free inclination of one segment, sample by sample: a complementary filter of
+/// the gyro and the inclination of the specific force extrapolated to the proximal joint
+/// (Eq. 2/3: at the joint the rotational terms alpha r and omega^2 r vanish, so the force
+/// is the joint's acceleration and gravity, and its direction is the segment's angle when
+/// the joint's acceleration is small). Each sample: phi += trapezoid of omega; if quiet,
+/// phi += (atan2(s0_t, s0_r) - phi) / (tau fs), the difference wrapped into (-pi, pi].
+/// Standing and mid-stance are quiet, so the angle is re-anchored at every step.
+template <class T>
+class InclinationFusion {
+  public:
+    InclinationFusion(const Extrapolation<T>& e, double rate_hz, double gravity_m_s2,
+                      const InclinationFusionSettings& settings, T start_angle)
+        : e_(e),
+          twice_rate_(T(2.0 * rate_hz)),
+          gain_(T(1.0 / (settings.time_constant_s * rate_hz))),
+          bias_gain_(T(settings.estimate_bias ? 0.25 / (square(settings.time_constant_s) * rate_hz)
+                                              : 0.0)),
+          g_(T(gravity_m_s2)),
+          max_joint2_(T(square(settings.max_joint_acceleration_m_s2))),
+          still_omega_(T(settings.max_still_omega_rad_s)),
+          still_low_(T(square(gravity_m_s2 - settings.max_still_force_error_m_s2))),
+          still_high_(T(square(gravity_m_s2 + settings.max_still_force_error_m_s2))),
+          reacquire_low_(T(square(gravity_m_s2 - settings.max_reacquire_force_error_m_s2))),
+          reacquire_high_(T(square(gravity_m_s2 + settings.max_reacquire_force_error_m_s2))),
+          reacquire_after_(static_cast<std::uint32_t>(settings.reacquire_after_s * rate_hz)),
+          pi_(T(3.14159265358979323846)),
+          two_pi_(T(2.0 * 3.14159265358979323846)),
+          angle_(start_angle) {}
+
+    /// The angle at this sample; `omega` is the (re-zeroed) gyro, `s` the strip's
+    /// calibrated specific forces.
+    T step(const StripSample<T>& s, T omega) {
+        using std::atan2;
+        using std::cos;
+        using std::fabs;
+        using std::sin;
+        const T bias = error_sum_ * bias_gain_;
+        if (started_) angle_ += (previous_omega_ + omega - bias - bias) / twice_rate_;
+        started_ = true;
+        previous_omega_ = omega;
+        const JointForce<T> f = joint_force(e_, s);
+        // Squared magnitudes, compared with squared bounds: no square root per sample.
+        const T at = f.t - g_ * sin(angle_);
+        const T ar = f.r - g_ * cos(angle_);
+        const bool locked = at * at + ar * ar <= max_joint2_;
+        const T m2 = f.t * f.t + f.r * f.r;
+        const bool still = fabs(omega) <= still_omega_ && m2 >= still_low_ && m2 <= still_high_;
+        const bool reacquire =
+            since_quiet_ >= reacquire_after_ && m2 >= reacquire_low_ && m2 <= reacquire_high_;
+        quiet_ = locked || still || reacquire;
+        if (locked || still)
+            since_quiet_ = 0;
+        else if (since_quiet_ < reacquire_after_)
+            ++since_quiet_;
+        if (quiet_) {
+            T err = atan2(f.t, f.r) - angle_;
+            while (err > pi_) err -= two_pi_;
+            while (err <= -pi_) err += two_pi_;
+            angle_ += err * gain_;
+            // The integral term: a persistent error is a gyro bias, estimated as
+            // -Ki x sum(err) and removed before integrating (a PI loop, critically damped
+            // with Ki = Kp^2 / 4). The sum is kept rather than the bias so that in Q16
+            // small errors still add up.
+            error_sum_ -= err;
+        }
+        return angle_;
+    }
+    T angle() const { return angle_; }
+    /// Whether the last sample corrected the angle.
+    bool quiet() const { return quiet_; }
+
+  private:
+    static constexpr double square(double v) { return v * v; }
+    Extrapolation<T> e_;
+    T twice_rate_, gain_, bias_gain_, g_, max_joint2_, still_omega_, still_low_, still_high_;
+    T reacquire_low_, reacquire_high_;
+    std::uint32_t reacquire_after_;
+    std::uint32_t since_quiet_ = 0;
+    T error_sum_{};
+    T pi_, two_pi_;
+    T angle_;
+    T previous_omega_{};
+    bool started_ = false;
+    bool quiet_ = false;
+};
+
 }  // namespace kinelog::kin

@@ -42,6 +42,33 @@ void add_capture_setup_options(CLI::App& app, CaptureSetupOptions& o) {
         ->check(CLI::IsMember({"right", "left"}));
 }
 
+void add_angle_options(CLI::App& app, host::PipelineOptions& options) {
+    app.add_option_function<std::string>(
+           "--angle",
+           [&options](const std::string& v) {
+               options.angle = v == "paper" ? kin::AngleMethod::paper : kin::AngleMethod::fused;
+           },
+           "segment angles: fused (the gyro pulled towards gravity's inclination whenever the "
+           "joint is nearly unaccelerated: no drift over hours; the default) or paper (the gyro "
+           "integrated from the static period, Eq. 7: drifts with any gyro bias)")
+        ->check(CLI::IsMember({"fused", "paper"}));
+    app.add_option_function<double>(
+           "--angle-time-constant",
+           [&options](double tau) {
+               for (auto& f : options.fusion) f.time_constant_s = tau;
+           },
+           "fused angles: time constant of the pull towards gravity, s (default " +
+               host::message_number(kin::kShankFusionSettings.time_constant_s) + ")")
+        ->check(CLI::Range(0.05, 600.0));
+}
+
+std::string angle_method_text(const host::PipelineOptions& options) {
+    if (options.angle == kin::AngleMethod::paper)
+        return "paper (gyro integrated from the static period)";
+    return "fused (gyro and gravity, time constant " +
+           host::message_number(options.fusion[0].time_constant_s) + " s)";
+}
+
 CaptureSetup capture_setup(const std::string& input, const CaptureSetupOptions& o,
                            Progress& progress) {
     CaptureSetup s;

@@ -29,6 +29,12 @@ struct CaptureSetupOptions {
 /// -c/--calibration, the four geometry options and --leg.
 void add_capture_setup_options(CLI::App& app, CaptureSetupOptions& o);
 
+/// --angle and --angle-time-constant into `options` (applied by the parse itself).
+void add_angle_options(CLI::App& app, host::PipelineOptions& options);
+
+/// The output metadata's `angle` value for `options`: which method ran, with its setting.
+std::string angle_method_text(const host::PipelineOptions& options);
+
 /// A capture ready for the pipeline.
 struct CaptureSetup {
     /// The session directory given, or empty for a capture CSV.

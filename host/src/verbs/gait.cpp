@@ -79,6 +79,7 @@ int run_gait(int argc, char** argv) {
     app.add_option("--fc-window", gait.detector.fc_window_s,
                    "FC is searched this many seconds before the peak")
         ->capture_default_str();
+    kinelog::cli::add_angle_options(app, opt);
     app.add_flag(
         "--raw-minima", raw_minima,
         "report the angular velocity's minima themselves, without the offsets to heel strike and "

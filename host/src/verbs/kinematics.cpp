@@ -55,9 +55,10 @@ int run_kinematics(int argc, char** argv) {
         "Computes shank, thigh and knee kinematics from a capture (Mayagoitia et al. 2002):\n"
         "calibration applied to the volts, the static period found (the quietest window in\n"
         "which every point senses 1 g) or given, each gyro re-zeroed there, the paper's\n"
-        "zero-phase Butterworth low-pass, angles by trapezoidal integration of the gyros with\n"
-        "the offset of Eq. 7, angular acceleration by Eq. 4, knee linear acceleration by\n"
-        "Eq. 2/3. Writes a kinematics CSV (docs/file-formats.md); a summary goes to stderr.\n"
+        "zero-phase Butterworth low-pass, angles from the gyros (by default fused with gravity's\n"
+        "inclination so they do not drift; --angle paper: trapezoidal integration with the\n"
+        "offset of Eq. 7), angular acceleration by Eq. 4, knee linear acceleration by Eq. 2/3. "
+        "Writes a kinematics CSV (docs/file-formats.md); a summary goes to stderr.\n"
         "Progress goes to stderr unless -q: on a terminal one line per stage rewritten with its\n"
         "percent (decoding, calibrating, integrating, filtering/computing/writing), otherwise (a\n"
         "script's log) one line as each stage starts.\n"
@@ -107,6 +108,7 @@ int run_kinematics(int argc, char** argv) {
                    "(central difference of the filtered gyro)")
         ->capture_default_str()
         ->check(CLI::IsMember({"eq4", "gyro"}));
+    kinelog::cli::add_angle_options(app, opt);
     app.add_option("--type", type,
                    "arithmetic of the pipeline: double, float or fixed (Q15.16, as on the logger)")
         ->capture_default_str()
@@ -139,6 +141,7 @@ int run_kinematics(int argc, char** argv) {
                                          : "butterworth order " + std::to_string(lp.order) + ", " +
                                                std::to_string(lp.cutoff_hz) + " Hz, zero phase");
         out_md.set("alpha", alpha);
+        out_md.set("angle", kinelog::cli::angle_method_text(opt));
         std::ofstream file;
         if (output != "-") {
             file.open(output, std::ios::binary);

@@ -1,6 +1,14 @@
 #include "kinelog/host/input_error.hpp"
 
+#include <cstdio>
+
 namespace kinelog::host {
+
+std::string message_number(double v, int digits) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.*g", digits, v);
+    return text;
+}
 
 std::string format_location(const std::string& file, std::size_t line, std::size_t column,
                             const std::string& what) {

@@ -159,7 +159,12 @@ struct PipelineOptions {
     double static_max_gyro_rms = 0.05;       // rad/s about its mean, per segment
     double static_max_gravity_error = 0.10;  // |mean |f| / g - 1| per measurement point
     bool rezero_gyro = true;                 // subtract each gyro's static-period mean
-    PipelineProgress on_progress;            // empty: no reports
+    /// Segment angles: drift-free fusion of gyro and gravity (default), or the paper's
+    /// integration from the static period.
+    kin::AngleMethod angle = kin::AngleMethod::fused;
+    std::array<kin::InclinationFusionSettings, 2> fusion{kin::kShankFusionSettings,
+                                                         kin::kThighFusionSettings};
+    PipelineProgress on_progress;  // empty: no reports
 };
 
 /// What the pipeline found, for the report of the verb.
@@ -312,21 +317,28 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
         WindowScore best_score;
         std::array<double, 2> best_mean{};
         const std::size_t hop = std::max<std::size_t>(1, window / 4);
-        std::size_t given_first = 0, given_end = 0;
-        if (options.static_period_s) {
-            const auto& p = *options.static_period_s;
-            given_first = static_cast<std::size_t>(std::max(0.0, std::ceil(p[0] * fs - 1e-9)));
-            given_end = static_cast<std::size_t>(std::max(0.0, std::ceil(p[1] * fs - 1e-9)));
-        }
-        std::array<double, 2> given_sum{}, given_sq{};
+        // A given period is in capture time (the time column), which starts where the
+        // capture starts: an export of a sub-range begins at its own time, not at 0. The
+        // frame indices are therefore known only once the first frame's time is.
         double t0 = 0.0;
+        std::size_t given_first = 0, given_end = 0;
+        const auto index_of_given = [&](double t) {
+            return static_cast<std::size_t>(std::max(0.0, std::ceil((t - t0) * fs - 1e-9)));
+        };
+        std::array<double, 2> given_sum{}, given_sq{};
         const std::size_t hint = options.on_progress ? source.frame_count_hint().value_or(0) : 0;
         if (options.on_progress) options.on_progress(PipelinePass::calibrating, 0, hint);
         CaptureFrame f;
         while (source.next(f)) {
             if (options.on_progress && n % kPipelineProgressFrames == 0)
                 options.on_progress(PipelinePass::calibrating, n, hint);
-            if (n == 0) t0 = f.time_s;
+            if (n == 0) {
+                t0 = f.time_s;
+                if (options.static_period_s) {
+                    given_first = index_of_given((*options.static_period_s)[0]);
+                    given_end = index_of_given((*options.static_period_s)[1]);
+                }
+            }
             const auto s = calibrate_frame<T>(k, f);
             auto& slot = ring[n % window];
             for (std::size_t seg = 0; seg < 2; ++seg) {
@@ -376,6 +388,18 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
             throw InputError(source.name(), 0, 0,
                              "capture too short (" + std::to_string(n) + " frames)");
         if (options.static_period_s) {
+            // A period reaching past either end of the capture is refused rather than cut
+            // to what overlaps: the gyro means would otherwise come from whatever motion
+            // the overlap holds.
+            const auto& p = *options.static_period_s;
+            const double t_end = t0 + static_cast<double>(n - 1) / fs;
+            const double slack = 0.5 / fs;
+            if (!(p[0] >= t0 - slack && p[1] <= t_end + 1.0 / fs + slack && p[1] > p[0]))
+                throw InputError(
+                    source.name(), 0, 0,
+                    "the static period " + message_number(p[0]) + ":" + message_number(p[1]) +
+                        " s is not inside the capture, which runs from " + message_number(t0) +
+                        " to " + message_number(t_end) + " s (capture time)");
             given_end = std::min(given_end, n);
             if (given_end <= given_first + 1)
                 throw InputError(
@@ -467,6 +491,15 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
     for (auto& b : block) b.resize(kBlock);
     std::array<kin::TrapezoidIntegrator<T>, 2> integ{kin::TrapezoidIntegrator<T>(fs, T{}),
                                                      kin::TrapezoidIntegrator<T>(fs, T{})};
+    // The fused angle starts where the paper's does (the integral is 0 at the first
+    // sample, so its angle there is the offset) and carries the offset itself.
+    const bool fused = options.angle == kin::AngleMethod::fused;
+    std::array<kin::InclinationFusion<T>, 2> fusion{
+        kin::InclinationFusion<T>(k.model.shank, fs, setup.gravity_m_s2, options.fusion[0],
+                                  angle_offset[0]),
+        kin::InclinationFusion<T>(k.model.thigh, fs, setup.gravity_m_s2, options.fusion[1],
+                                  angle_offset[1])};
+    const std::array<T, 2> output_offset = fused ? std::array<T, 2>{} : angle_offset;
     double t0 = 0.0;
     std::size_t in_index = 0;   // next input sample
     std::size_t out_index = 0;  // next filtered sample to turn into kinematics
@@ -511,7 +544,7 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
             for (std::size_t seg = 0; seg < 2; ++seg) {
                 const std::size_t o = seg * 6;
                 cur.s[seg] = {b[o][i], b[o + 1][i], b[o + 2][i], b[o + 3][i], b[o + 4][i]};
-                cur.angle[seg] = b[o + 5][i] + angle_offset[seg];
+                cur.angle[seg] = b[o + 5][i] + output_offset[seg];
             }
             if (prev) {
                 std::array<T, 2> a;
@@ -542,7 +575,10 @@ PipelineReport run_kinematics_pipeline(FrameSource& source, const SessionSetup& 
                 block[o + 3][m] = s[seg].r2;
                 const T w = s[seg].omega - rezero[seg];
                 block[o + 4][m] = w;
-                integ[seg].run(std::span<const T>(&w, 1), std::span<T>(&block[o + 5][m], 1));
+                if (fused)
+                    block[o + 5][m] = fusion[seg].step(s[seg], w);
+                else
+                    integ[seg].run(std::span<const T>(&w, 1), std::span<T>(&block[o + 5][m], 1));
             }
             ++m;
             ++in_index;

@@ -23,6 +23,10 @@ class InputError : public std::runtime_error {
     std::size_t column_ = 0;
 };
 
+/// A number for a message: at most `digits` significant digits, no trailing zeros
+/// ("2.5", "1e+09"), so a message never carries a double's 17 or 300 digits.
+std::string message_number(double v, int digits = 6);
+
 /// "file:line:column: what" with the parts that are known.
 std::string format_location(const std::string& file, std::size_t line, std::size_t column,
                             const std::string& what);
