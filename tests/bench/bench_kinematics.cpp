@@ -74,15 +74,20 @@ double peak_rss_mib() {
     return static_cast<double>(u.ru_maxrss) / 1024.0;  // KiB on Linux
 }
 
+// The paper's angles by default: the numpy/scipy baseline implements the paper's method,
+// so the checksum is compared on that; the fused angles (the tool's default) are timed too.
 template <class T>
 double run(const char* type, const std::vector<CaptureFrame>& chunk, std::size_t total,
-           const SessionSetup& setup, double& fps_out) {
+           const SessionSetup& setup, double& fps_out,
+           kin::AngleMethod angle = kin::AngleMethod::paper) {
     ReplaySource src(chunk, total);
     const dsp::Sos<T> sos = design_low_pass<T>(LowPass{}, kRateHz);
     BlockZeroPhaseStage<T> stage(sos, 4096);
     ChecksumSink sink;
     const auto t0 = std::chrono::steady_clock::now();
-    run_kinematics_pipeline<T>(src, setup, PipelineOptions{}, stage, sink);
+    PipelineOptions options;
+    options.angle = angle;
+    run_kinematics_pipeline<T>(src, setup, options, stage, sink);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     fps_out = static_cast<double>(total) / s;
     std::printf(
@@ -151,6 +156,9 @@ int main(int argc, char** argv) {
     const double checksum_double = run<double>("double", chunk, total, walk.setup, fps_double);
     run<float>("float", chunk, total, walk.setup, fps_float);
     run<fix_t>("fixed", chunk, total, walk.setup, fps_fixed);
+    double fps_fused = 0.0;
+    run<double>("double, fused angles", chunk, total, walk.setup, fps_fused,
+                kin::AngleMethod::fused);
     const double peak = peak_rss_mib();
     std::printf("kinelog peak memory (RSS): %.1f MiB (limit 256 MiB): %s\n", peak,
                 peak < 256.0 ? "ok" : "OVER");

@@ -145,12 +145,15 @@ TEST_F(KinematicsAcceptance, NoiseFreeSignalsReproduceTheTruth) {
                                  kWinter + " -o " + path("walk.csv");
         run(walk + " --truth " + path("truth.csv") + " --true-calibration " + path("ideal.json"));
         run(walk + " --truth " + path("truth-3hz.csv") + " --truth-lowpass 3");
-        // The estimators alone (no low-pass, full rate) against the exact truth.
+        // The estimators alone (no low-pass, full rate) against the exact truth. The paper's
+        // angles: its equations are exact on exact signals, while the default fused angles
+        // trust gravity's inclination at samples where the joint accelerates a little
+        // (docs/kinematics.md "Drift-free angles"; the realistic Table 2 below runs them).
         run(kHost + " kinematics " + path("walk.csv") + " -c " + path("ideal.json") +
-            " --no-filter --output-rate 0 -o " + path("raw.csv"));
+            " --angle paper --no-filter --output-rate 0 -o " + path("raw.csv"));
         // The paper's processing (3 Hz zero-phase, 50 Hz) against the truth processed alike.
-        run(kHost + " kinematics " + path("walk.csv") + " -c " + path("ideal.json") + " -o " +
-            path("kin.csv"));
+        run(kHost + " kinematics " + path("walk.csv") + " -c " + path("ideal.json") +
+            " --angle paper -o " + path("kin.csv"));
         if (HasFatalFailure()) return;
         // Same clock on both sides: no alignment, so that a delay would count as error.
         const auto raw = compare_json(path("truth.csv"), path("raw.csv"), "--max-lag 0");
@@ -186,7 +189,7 @@ TEST_F(KinematicsAcceptance, NoiseFreeCriterionSeesAGeometryError) {
                              " --true-calibration " + path("ideal.json");
     run(walk);
     run(kHost + " kinematics " + path("walk.csv") + " -c " + path("ideal.json") +
-        " --no-filter --output-rate 0 --shank.r2_m 0.362 -o " + path("raw.csv"));
+        " --angle paper --no-filter --output-rate 0 --shank.r2_m 0.362 -o " + path("raw.csv"));
     if (HasFatalFailure()) return;
     const auto c = compare_json(path("truth.csv"), path("raw.csv"), "--max-lag 0");
     if (HasFatalFailure()) return;

@@ -51,6 +51,14 @@ Errors errors_against_truth(const Kinematics& k, const GeneratedWalk& walk, doub
     return e;
 }
 
+// The paper's angles (integrated gyro, Eq. 7): exact on exact signals, which the fused
+// default is not (it trusts gravity's inclination where the joint accelerates a little).
+PipelineOptions paper_angles() {
+    PipelineOptions opt;
+    opt.angle = kin::AngleMethod::paper;
+    return opt;
+}
+
 template <class T>
 Kinematics run(const GeneratedWalk& walk, const PipelineOptions& opt,
                PipelineReport* report = nullptr, const Capture* capture = nullptr) {
@@ -79,7 +87,7 @@ TEST(KinematicsPipeline, ExactSignalsReproduceTruth) {
     cfg.ideal = true;
     const GeneratedWalk walk = generated_walk(cfg);
     PipelineReport report;
-    const Kinematics k = run<double>(walk, PipelineOptions{}, &report);
+    const Kinematics k = run<double>(walk, paper_angles(), &report);
     EXPECT_EQ(report.frames_in, 2001u);   // 0 to 20 s inclusive at 100 Hz
     EXPECT_EQ(report.frames_out, 1001u);  // 50 Hz
     ASSERT_EQ(k.size(), 1001u);
@@ -109,7 +117,7 @@ TEST(KinematicsPipeline, LeftLegIsMirroredBack) {
     cfg.ideal = true;
     const GeneratedWalk walk = generated_walk(cfg);
     const Capture left = kinelog::testing::mirrored_to_left_leg(walk.capture, walk.setup);
-    const Kinematics k = run<double>(walk, PipelineOptions{}, nullptr, &left);
+    const Kinematics k = run<double>(walk, paper_angles(), nullptr, &left);
     const Errors e = errors_against_truth(k, walk, cfg.duration_s);
     double worst = 0.0;
     for (std::size_t q = 0; q < kKinematicsQuantities; ++q) {
@@ -141,7 +149,7 @@ TEST(KinematicsPipeline, GivenStaticPeriodAndRezero) {
     cfg.duration_s = 12.0;
     cfg.ideal = true;
     const GeneratedWalk walk = generated_walk(cfg);
-    PipelineOptions opt;
+    PipelineOptions opt = paper_angles();
     opt.static_period_s = std::array<double, 2>{0.5, 2.5};
     PipelineReport report;
     const Kinematics k = run<double>(walk, opt, &report);
@@ -165,7 +173,7 @@ TEST(KinematicsPipeline, GivenStaticPeriodIsInCaptureTime) {
     for (const double start : {100.0, 3600.25}) {
         Capture shifted = walk.capture;
         for (double& t : shifted.time_s) t += start;
-        PipelineOptions opt;
+        PipelineOptions opt = paper_angles();
         opt.static_period_s = std::array<double, 2>{start + 0.5, start + 2.5};
         PipelineReport report;
         const Kinematics k = run<double>(walk, opt, &report, &shifted);
@@ -245,7 +253,7 @@ TEST(KinematicsPipeline, FusedAnglesDoNotDriftWhereThePapersDo) {
             std::string(name_of(q)).c_str(), paper_last, fused_last, fused_first, fixed_last);
         EXPECT_LT(fused_last, 0.03);
         EXPECT_LT(fixed_last, 0.03);
-        EXPECT_LT(fused_last, 2.0 * fused_first + 0.005);  // no growth over the ten minutes
+        EXPECT_LT(fused_last, fused_first + 0.015);  // no growth over the ten minutes
     }
     // The contrast that makes the test able to fail: without the fusion the same walk drifts.
     EXPECT_GT(rms_between(paper, walk, Q::shank_angle, 540.0, 599.0), 0.1);
