@@ -134,6 +134,45 @@ void check_blocks(const Bounds& b) {
         KEXPECT_NEAR(d[i], gk::kDerivative[i], b.block * 100.0);
 }
 
+// The drift-free angle on a strip held still at phi, its gyro reading a bias: the paper's
+// integral runs away by bias x t, the fused angle stays at phi (the integral term learns
+// the bias); from a start 0.2 rad off it converges. `bound` is the angle's error allowed
+// after 60 s, `integral_bound` the integral's (in Q16 each step of 1e-4 rad is rounded to
+// 7 raw units, 7 % high: the fusion's correction absorbs that too). Also: a strip whose joint
+// accelerates (a horizontal 3 m/s^2 push, |s0| near g) neither locks nor stays still, so the
+// shank's settings leave the angle to the gyro.
+template <class T>
+void check_inclination_fusion(double bound, double integral_bound) {
+    constexpr double rate = 100.0, phi = 0.3, bias = 0.01;
+    const auto e = Extrapolation<T>::from_distances(0.1, 0.36);
+    for (const InclinationFusionSettings& settings : {kShankFusionSettings, kThighFusionSettings}) {
+        InclinationFusion<T> fusion(e, rate, gk::kGravity, settings, T(phi - 0.2));
+        TrapezoidIntegrator<T> paper(rate, T(phi));
+        StripSample<T> s{T(gk::kGravity * std::sin(phi)), T(gk::kGravity * std::cos(phi)),
+                         T(gk::kGravity * std::sin(phi)), T(gk::kGravity * std::cos(phi)), T(bias)};
+        T angle{}, integrated{};
+        for (int i = 0; i < 60 * 100; ++i) {
+            angle = fusion.step(s, T(bias));
+            const T w = T(bias);
+            paper.run(std::span<const T>(&w, 1), std::span<T>(&integrated, 1));
+        }
+        KEXPECT_NEAR(angle, phi, bound);
+        KEXPECT(fusion.quiet());
+        KEXPECT_NEAR(integrated, phi + bias * 5999.0 / rate, integral_bound);  // 5999 steps
+    }
+    // The joint accelerating: the force tilted by a 3 m/s^2 push across the strip.
+    InclinationFusion<T> shank(e, rate, gk::kGravity, kShankFusionSettings, T(phi));
+    const double push = 3.0;
+    StripSample<T> s{T(gk::kGravity * std::sin(phi) + push * std::cos(phi)),
+                     T(gk::kGravity * std::cos(phi) - push * std::sin(phi)),
+                     T(gk::kGravity * std::sin(phi) + push * std::cos(phi)),
+                     T(gk::kGravity * std::cos(phi) - push * std::sin(phi)), T(0.5)};
+    shank.step(s, T(0.5));
+    shank.step(s, T(0.5));
+    KEXPECT(!shank.quiet());
+    KEXPECT_NEAR(shank.angle(), phi + 0.005, 1e-4);  // the gyro's 0.5 rad/s over 10 ms
+}
+
 constexpr Bounds kDoubleBounds{1e-9, 1e-12, 1e-9, 1e-12, 1e-12};
 constexpr Bounds kFloatBounds{2e-4, 2e-6, 2e-3, 2e-6, 1e-5};
 #ifdef KINELOG_TEST_FIXED
@@ -151,9 +190,14 @@ KTEST(kinematics, static_offset_double) { check_static_offset<double>(kDoubleBou
 KTEST(kinematics, static_offset_float) { check_static_offset<float>(kFloatBounds); }
 KTEST(kinematics, blocks_double) { check_blocks<double>(kDoubleBounds); }
 KTEST(kinematics, blocks_float) { check_blocks<float>(kFloatBounds); }
+KTEST(kinematics, inclination_fusion_double) { check_inclination_fusion<double>(1e-5, 1e-9); }
+KTEST(kinematics, inclination_fusion_float) { check_inclination_fusion<float>(1e-4, 1e-3); }
 #ifdef KINELOG_TEST_FIXED
 KTEST(kinematics, samples_fixed) { check_samples<kinelog::fix_t>(kFixedBounds); }
 KTEST(kinematics, left_leg_fixed) { check_left_leg_mirroring<kinelog::fix_t>(kFixedBounds); }
 KTEST(kinematics, static_offset_fixed) { check_static_offset<kinelog::fix_t>(kFixedBounds); }
 KTEST(kinematics, blocks_fixed) { check_blocks<kinelog::fix_t>(kFixedBounds); }
+KTEST(kinematics, inclination_fusion_fixed) {
+    check_inclination_fusion<kinelog::fix_t>(2e-3, 0.05);
+}
 #endif
