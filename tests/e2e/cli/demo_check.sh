@@ -32,7 +32,9 @@ for run in $(seq 1 "$runs"); do
     paper_in_summary=()
     for speed in "${speeds[@]}"; do
         block=$(printf '%s\n' "$summary" | awk -v s="--- $speed km/h" 'index($0, s) == 1 { on = 1; next } /^--- / { on = 0 } on')
-        printf '%s\n' "$block" | grep -q "^the paper's Table 2 at $speed km/h" || fail "no Table 2 block at $speed km/h"
+        # A here-string, not a pipe: with pipefail, grep -q leaving at its first match can
+        # kill the writer with SIGPIPE and fail the pipeline although the line is there.
+        grep -q "^the paper's Table 2 at $speed km/h" <<<"$block" || fail "no Table 2 block at $speed km/h"
         session=$(printf '%s\n' "$summary" | sed -n "s/^--- $speed km\/h (\(session-[0-9]*\))$/\1/p")
         dir="$out/sessions/$session"
         [ -n "$session" ] && [ -s "$dir/compare.json" ] || fail "$speed km/h: no session directory named in the summary"
