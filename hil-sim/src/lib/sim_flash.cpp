@@ -34,6 +34,7 @@ FlashStatus SimFlash::init(fw::FlashInfo& info) {
     if (info.four_byte_addresses) {
         chip_.enter_4byte_mode();
     }
+    four_byte_ = info.four_byte_addresses;
     return FlashStatus::ok;
 }
 
@@ -47,7 +48,19 @@ FlashStatus SimFlash::read(std::uint32_t address, std::uint8_t* out, std::size_t
     if ((chip_.read_status() & NorFlashChip::kStatusBusy) != 0) {
         return FlashStatus::busy;
     }
-    return chip_.read(address, {out, length}) ? FlashStatus::ok : FlashStatus::io_error;
+    const bool ok = chip_.read(address, {out, length});
+    if (read_clock_hz_ != 0) {
+        // 03h (13h on the 4-byte part) + address + data, 8 clocks a byte; the clock moves
+        // on by whole microseconds, the fraction carried to the next read.
+        const std::uint64_t bits = (1u + (four_byte_ ? 4u : 3u) + length) * 8u;
+        read_time_ns_total_ += bits * 1'000'000'000u / read_clock_hz_;
+        ++reads_;
+        read_owed_ += bits * 1'000'000u;
+        const std::uint64_t us = read_owed_ / read_clock_hz_;
+        read_owed_ -= us * read_clock_hz_;
+        clock_.advance_by(us);
+    }
+    return ok ? FlashStatus::ok : FlashStatus::io_error;
 }
 
 FlashStatus SimFlash::start_program(std::uint32_t address, const std::uint8_t* data,

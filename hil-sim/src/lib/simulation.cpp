@@ -57,6 +57,7 @@ Simulation::Simulation(const host::Capture& capture, SimulationConfig config, Lo
       adc_(capture, config_.capture_start_s, config_.loop_capture),
       chip_(config_.chip, clock_, config_.timing, config_.seed),
       flash_(chip_, clock_) {
+    flash_.set_read_clock_hz(config_.read_clock_hz);
     if (config_.battery) {
         adc_.set_battery(config_.battery);
     }
@@ -93,7 +94,9 @@ void Simulation::boot() {
     if (config_.usb_controller != nullptr) {
         app_->attach_usb(*config_.usb_controller);
     }
+    const std::uint64_t reads_before = flash_.reads();
     app_->boot();
+    if (flash_.reads() != reads_before) cpu_busy_until_us_ = clock_.now_us();  // recovery's reads
     seen_starts_ = 0;
     last_state_ = app_->recorder().state();
     if (app_->recorder().state() == fw::RecorderState::fault) {
@@ -244,13 +247,21 @@ void Simulation::start() {
 
 void Simulation::run_until(std::uint64_t end) {
     start();
+    // Still inside a flash read at the caller's time: the main loop has not come back.
+    if (cpu_busy_until_us_ > end) return;
     bool first = true;
     while (first || clock_.now_us() < end) {
         first = false;
+        const std::uint64_t reads_before = flash_.reads();
         if (step_hook_) step_hook_(*this);
         board_->deliver_due_events();
         app_->poll();
         ++stats_.main_loop_iterations;
+        // The pass's flash reads moved the clock on by their SPI time (sim_flash.hpp);
+        // interrupts went on meanwhile (the USB controller kept moving packets, board
+        // events that fell due are delivered at the next pass). A caller at an earlier
+        // time finds the main loop still busy.
+        if (flash_.reads() != reads_before) cpu_busy_until_us_ = clock_.now_us();
 
         const std::uint64_t now = clock_.now_us();
         const std::uint64_t cut_at = pending_cut_time();

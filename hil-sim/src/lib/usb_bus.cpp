@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 
 namespace kinelog::sim {
 
@@ -31,24 +32,51 @@ UsbBus::UsbBus(SimUsbLogger& logger, BusOptions options) : logger_(logger), opti
 UsbBus::~UsbBus() { stop(); }
 
 std::uint64_t UsbBus::now_us() const {
+    if (options_.frame_clock) return frame_us_;
     const auto ns = static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
             .count());
     return (ns - start_ns_) / 1000;
 }
 
-void UsbBus::step_device() { logger_.step(now_us()); }
+void UsbBus::step_device() {
+    const std::uint64_t t = now_us();
+    logger_.controller().set_bus_time_us(t);
+    logger_.step(t);
+}
+
+void UsbBus::wait_for_device() {
+    const std::uint64_t busy = logger_.busy_until_us();
+    const std::uint64_t now = now_us();
+    if (busy <= now) return;
+    if (options_.frame_clock)
+        frame_us_ = busy;
+    else
+        std::this_thread::sleep_for(std::chrono::microseconds(busy - now));
+}
 
 void UsbBus::start() {
-    start_ns_ = static_cast<std::uint64_t>(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
-            .count());
+    // Bus time is the logger's virtual time: it goes on from where the logger's clock is.
+    const std::uint64_t logger_us = logger_.clock().now_us();
+    start_ns_ = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                               Clock::now().time_since_epoch())
+                                               .count()) -
+                logger_us * 1000;
+    frame_us_ = logger_us;
     {
         std::lock_guard<std::mutex> lock(mutex_);
         enumerate_locked();
     }
+    if (options_.frame_clock) return;
     running_ = true;
     thread_ = std::thread([this] { run(); });
+}
+
+void UsbBus::run_frames(std::uint64_t count) {
+    for (std::uint64_t i = 0; i < count; ++i) {
+        one_frame();
+        frame_us_ += 1000;
+    }
 }
 
 void UsbBus::stop() {
@@ -106,6 +134,7 @@ int UsbBus::control_locked(const std::array<std::uint8_t, 8>& setup, std::uint8_
                 std::memcpy(data, buf.data() + 8, static_cast<std::size_t>(u.actual_length));
             return u.status;
         }
+        wait_for_device();
         step_device();
     }
     return -ETIMEDOUT;
@@ -281,23 +310,27 @@ void UsbBus::frame(int& bulk_budget, int& control_budget) {
     }
 }
 
+void UsbBus::one_frame() {
+    bool any = false;
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        int bulk = kBulkPacketsPerFrame;
+        int control = kControlPacketsPerFrame;
+        const std::size_t done_before = completed_.size();
+        frame(bulk, control);
+        const auto used = static_cast<std::uint64_t>(kBulkPacketsPerFrame - bulk);
+        if (used > stats_.busiest_frame_packets) stats_.busiest_frame_packets = used;
+        ++stats_.frames;
+        any = completed_.size() != done_before;
+    }
+    if (any) completed_cv_.notify_all();
+}
+
 void UsbBus::run() {
     const auto t0 = Clock::now();
     std::uint64_t frame_no = 0;
     while (running_) {
-        bool any = false;
-        {
-            std::lock_guard<std::mutex> lock(mutex_);
-            int bulk = kBulkPacketsPerFrame;
-            int control = kControlPacketsPerFrame;
-            const std::size_t done_before = completed_.size();
-            frame(bulk, control);
-            const auto used = static_cast<std::uint64_t>(kBulkPacketsPerFrame - bulk);
-            if (used > stats_.busiest_frame_packets) stats_.busiest_frame_packets = used;
-            ++stats_.frames;
-            any = completed_.size() != done_before;
-        }
-        if (any) completed_cv_.notify_all();
+        one_frame();
         // The next frame starts on the next millisecond boundary; a frame the thread
         // slept through is lost bandwidth, as on a real bus.
         ++frame_no;

@@ -33,6 +33,7 @@ bool UsbControllerModel::start_transfer(std::uint8_t address, std::uint8_t* buff
     ep.buffer = buffer;
     ep.length = length;
     ep.done = 0;
+    ep.armed_at_us = device_clock_ != nullptr ? device_clock_->now_us() : 0;
     if (s < 2) ep.max_packet = 64;
     return true;
 }
@@ -90,7 +91,7 @@ Handshake UsbControllerModel::in_token(std::uint8_t endpoint, std::span<std::uin
     Endpoint& ep = endpoints_[slot(address)];
     if (!ep.open && slot(address) >= 2) return Handshake::stall;
     if (ep.stalled) return Handshake::stall;
-    if (!ep.armed) return Handshake::nak;
+    if (!ready(ep)) return Handshake::nak;
     const std::uint16_t left = static_cast<std::uint16_t>(ep.length - ep.done);
     const std::uint16_t n = left < ep.max_packet ? left : ep.max_packet;
     const std::size_t copy = n < out.size() ? n : out.size();
@@ -110,7 +111,7 @@ Handshake UsbControllerModel::out_token(std::uint8_t endpoint,
     Endpoint& ep = endpoints_[slot(address)];
     if (!ep.open && slot(address) >= 2) return Handshake::stall;
     if (ep.stalled) return Handshake::stall;
-    if (!ep.armed) return Handshake::nak;
+    if (!ready(ep)) return Handshake::nak;
     const std::uint16_t room = static_cast<std::uint16_t>(ep.length - ep.done);
     const std::size_t copy = packet.size() < room ? packet.size() : room;
     if (copy > 0) std::memcpy(ep.buffer + ep.done, packet.data(), copy);
@@ -121,7 +122,7 @@ Handshake UsbControllerModel::out_token(std::uint8_t endpoint,
 }
 
 bool UsbControllerModel::armed(std::uint8_t endpoint) const {
-    return endpoints_[slot(endpoint)].armed;
+    return ready(endpoints_[slot(endpoint)]);
 }
 
 }  // namespace kinelog::sim

@@ -28,9 +28,11 @@ SimUsbLogger::SimUsbLogger(SimUsbLoggerOptions options) : options_(std::move(opt
     config.loop_capture = options_.loop_capture;
     config.button_presses_us = options_.button_presses_us;
     config.usb_controller = &controller_;
+    config.read_clock_hz = options_.read_clock_hz;
     // The application's own flash log: the logger as built.
     simulation_ = std::make_unique<Simulation>(options_.capture, std::move(config));
     simulation_->board().set_unique_id(kSimUniqueId);
+    controller_.set_device_clock(&simulation_->clock());
     simulation_->board().schedule_vbus(0, ~std::uint64_t{0});
 }
 

@@ -85,6 +85,9 @@ struct SimulationConfig {
     /// The USB device controller the logger's USB stack runs on (the device-controller
     /// model of a simulated bus); null: no USB. It outlives the simulation.
     fw::usb::Controller* usb_controller = nullptr;
+    /// SPI2's clock for the flash's reads (Hz): each read then takes its bus time, during
+    /// which the main loop is stalled (sim_flash.hpp). 0: reads take no time.
+    std::uint32_t read_clock_hz = 0;
 };
 
 /// Random cuts spread over programs, erases, session starts and stops and arbitrary
@@ -118,6 +121,9 @@ class Simulation {
     /// at least one (so work that arrived without an event, USB traffic, is done).
     void start();
     void run_until(std::uint64_t end_us);
+    /// The virtual time until which the main loop is still inside the flash reads of its
+    /// last pass (with SimulationConfig::read_clock_hz); run_until makes no pass before.
+    std::uint64_t busy_until_us() const { return cpu_busy_until_us_; }
 
     /// Called at every main-loop iteration before the board delivers its due events:
     /// the place to feed inputs from outside (button, SYNC) into the board's schedules.
@@ -125,6 +131,7 @@ class Simulation {
     void set_step_hook(StepHook hook) { step_hook_ = std::move(hook); }
 
     NorFlashChip& chip() { return chip_; }
+    SimFlash& flash() { return flash_; }
     SimBoard& board() { return *board_; }
     VirtualClock& clock() { return clock_; }
     const std::vector<CutRecord>& cuts() const { return cut_records_; }
@@ -154,6 +161,7 @@ class Simulation {
     StepHook step_hook_;
     bool started_ = false;
     std::uint32_t idle_spins_ = 0;
+    std::uint64_t cpu_busy_until_us_ = 0;
     std::vector<PowerCut> cuts_;  // sorted by at_us, not yet happened
     std::size_t next_cut_ = 0;
     std::optional<std::uint64_t> armed_cut_us_;

@@ -48,6 +48,9 @@ struct Urb {
 struct BusOptions {
     /// Pull the cable once this many bulk IN bytes went to the host (0: never).
     std::uint64_t unplug_after_in_bytes = 0;
+    /// Frames are run by run_frames() and the bus's time counts them (1 ms each), not
+    /// real time: no thread, the same result on any machine (tests).
+    bool frame_clock = false;
 };
 
 struct BusStats {
@@ -66,8 +69,11 @@ class UsbBus {
     UsbBus& operator=(const UsbBus&) = delete;
 
     /// Resets the device, enumerates it as a host does (descriptors, SET_ADDRESS,
-    /// SET_CONFIGURATION) and starts the frame clock. Throws if enumeration fails.
+    /// SET_CONFIGURATION) and starts the frame clock. The bus's time starts at the
+    /// logger's virtual time. Throws if enumeration fails.
     void start();
+    /// With BusOptions::frame_clock: runs `count` frames of 1 ms of bus time.
+    void run_frames(std::uint64_t count);
     void stop();
 
     /// Device and configuration descriptors as read from the device at enumeration.
@@ -90,7 +96,8 @@ class UsbBus {
     bool has_completed_after_unplug();
     BusStats stats();
     /// The logger's virtual time (ns) at a CLOCK_MONOTONIC instant (ns): the bus runs
-    /// virtual time at real time from start(), so this is the instant minus start().
+    /// virtual time at real time from start(), so this is the instant minus start()
+    /// plus the logger's virtual time then.
     std::uint64_t virtual_ns_at(std::uint64_t monotonic_ns) const {
         return monotonic_ns > start_ns_ ? monotonic_ns - start_ns_ : 0;
     }
@@ -98,6 +105,11 @@ class UsbBus {
   private:
     void run();
     void frame(int& bulk_budget, int& control_budget);
+    void one_frame();
+    /// Lets bus time pass until the logger's main loop is back from its flash reads
+    /// (control transfers outside the frame clock): a sleep, or with the frame clock a
+    /// jump of the bus's time.
+    void wait_for_device();
     bool advance_control(Urb& urb, int& budget);
     bool advance_bulk(Urb& urb, int& budget);
     void complete(std::shared_ptr<Urb> urb, std::deque<std::shared_ptr<Urb>>& from);
@@ -120,7 +132,8 @@ class UsbBus {
     std::atomic<bool> running_{false};
     std::atomic<bool> unplugged_{false};
     BusStats stats_;
-    std::uint64_t start_ns_ = 0;
+    std::uint64_t start_ns_ = 0;  // CLOCK_MONOTONIC at bus time 0
+    std::uint64_t frame_us_ = 0;  // the bus's time with the frame clock
 };
 
 }  // namespace kinelog::sim

@@ -3,6 +3,11 @@
 // the stack are moved one packet per token, NAK while nothing is armed, STALL while
 // halted, events queued as the interrupt handler would queue them. The host side (the
 // simulated bus, usb_bus.hpp) drives it token by token.
+//
+// Given the device's clock, a transfer is armed at the virtual instant the firmware
+// armed it: a bus whose time (set_bus_time_us) is earlier still gets NAK. The main loop
+// can run ahead of the bus (a pass that waited for flash reads, sim_flash.hpp), and what
+// it armed after such a wait is not on the wire before the wait is over.
 #pragma once
 
 #include <array>
@@ -11,6 +16,7 @@
 #include <span>
 
 #include "kinelog/fw/usb_controller.hpp"
+#include "kinelog/sim/virtual_clock.hpp"
 
 namespace kinelog::sim {
 
@@ -30,6 +36,10 @@ class UsbControllerModel final : public fw::usb::Controller {
     void clear_stall(std::uint8_t address) override;
 
     // --- the bus side ---------------------------------------------------------------------
+    /// The device's clock, read when a transfer is armed (null: armed at once).
+    void set_device_clock(const VirtualClock* clock) { device_clock_ = clock; }
+    /// The bus's time, in the device's virtual time, for the tokens that follow.
+    void set_bus_time_us(std::uint64_t t) { bus_time_us_ = t; }
     bool connected() const { return connected_; }
     std::uint8_t address() const { return address_; }
 
@@ -59,12 +69,16 @@ class UsbControllerModel final : public fw::usb::Controller {
         std::uint8_t* buffer = nullptr;
         std::uint16_t length = 0;
         std::uint16_t done = 0;
+        std::uint64_t armed_at_us = 0;
     };
     static std::size_t slot(std::uint8_t address) {
         return static_cast<std::size_t>(((address & 0x0F) * 2) + ((address & 0x80) ? 1 : 0));
     }
     void push(const fw::usb::Event& e);
     void complete(std::uint8_t address, Endpoint& ep);
+    bool ready(const Endpoint& ep) const {
+        return ep.armed && (device_clock_ == nullptr || ep.armed_at_us <= bus_time_us_);
+    }
 
     // EP0..EP3, OUT and IN of each.
     std::array<Endpoint, 8> endpoints_{};
@@ -74,6 +88,8 @@ class UsbControllerModel final : public fw::usb::Controller {
     int pending_address_ = -1;
     std::uint64_t packets_ = 0;
     std::uint32_t event_overruns_ = 0;
+    const VirtualClock* device_clock_ = nullptr;
+    std::uint64_t bus_time_us_ = 0;
 };
 
 }  // namespace kinelog::sim

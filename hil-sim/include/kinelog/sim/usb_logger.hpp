@@ -26,6 +26,10 @@ namespace kinelog::sim {
 inline constexpr fw::UniqueId kSimUniqueId{0x4B, 0x4C, 0x53, 0x49, 0x4D, 0x00,
                                            0x00, 0x00, 0x00, 0x00, 0x00, 0x01};
 
+/// SPI2's clock on the KL-1 (APB1 42 MHz / 2, docs/board.md): the flash's reads take
+/// their time on it.
+inline constexpr std::uint32_t kSpi2ClockHz = 21'000'000;
+
 struct SimUsbLoggerOptions {
     NorChipType chip = w25q128jv();
     /// What the sensors see, replayed from virtual time 0 (and looped); empty: a
@@ -36,6 +40,9 @@ struct SimUsbLoggerOptions {
     std::vector<std::uint64_t> button_presses_us;
     fw::SessionConfig session{};
     std::uint64_t seed = 1;
+    /// The SPI clock the flash's reads are timed at (sim_flash.hpp): the board's by
+    /// default, so a download's chunk reads take 1.56 ms each (docs/protocol.md).
+    std::uint32_t read_clock_hz = kSpi2ClockHz;
 };
 
 class SimUsbLogger {
@@ -58,6 +65,8 @@ class SimUsbLogger {
 
     /// Runs the firmware main loop up to virtual time `now_us` (at least one pass).
     void step(std::uint64_t now_us);
+    /// Until when (in step()'s time) the main loop is still inside its flash reads.
+    std::uint64_t busy_until_us() const { return simulation_->busy_until_us(); }
 
   private:
     SimUsbLoggerOptions options_;
