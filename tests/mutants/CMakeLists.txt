@@ -87,3 +87,9 @@ kinelog_mutant(frame_centre_sign DEFINE KINELOG_MUTANT_FRAME_CENTRE_SIGN
     KIND gtest CONTROL kinelog_host_tests FILTER "SyncEdgeTime.*"
     SOURCES ${KINELOG_ROOT}/host/analysis/src/session_sync.cpp ${T}/host/test_sync_edge_time.cpp
     LIBS GTest::gtest_main kinelog_host_analysis)
+
+kinelog_mutant(read_ahead_one DEFINE KINELOG_MUTANT_READ_AHEAD_ONE
+    FAULT "download: no read-ahead, the next chunk read only once the last one has left (firmware/app/src/usb_link.cpp)"
+    KIND gtest CONTROL kinelog_sim_tests FILTER "UsbReadAhead.*"
+    SOURCES ${KINELOG_ROOT}/firmware/app/src/usb_link.cpp ${T}/sim/test_usb_bus.cpp
+    LIBS GTest::gtest_main kinelog_sim)

@@ -245,7 +245,11 @@ void UsbLink::handle(const Request& r) {
 void UsbLink::pump_read() {
     // Fill every free buffer: this is the read-ahead that keeps the pipe busy while the
     // previous chunk drains (docs/protocol.md, "feeding it from the SPI flash").
+#ifndef KINELOG_MUTANT_READ_AHEAD_ONE
     while (read_.active && tx_free() && !has_pending_) {
+#else  // mutation check only (docs/testing.md): no read-ahead, a chunk read once the last left
+    while (read_.active && tx_count_ == 0 && !has_pending_) {
+#endif
         const std::uint8_t code = response_code(Command::read_log);
         if (read_.next >= read_.end) {
             read_.active = false;
