@@ -1,6 +1,7 @@
 // The simulated logger on the simulated bus, driven with URBs directly (no libusb): the
 // firmware's USB stack enumerates, answers control requests and protocol frames, streams
-// the log at no more than 19 packets per frame, and gives every URB back when unplugged.
+// the log at no more than 19 packets per frame, and gives every URB back when unplugged;
+// the download's read-ahead keeps the bus full while each chunk's read takes its SPI time.
 #include <gtest/gtest.h>
 
 #include <algorithm>
