@@ -5,13 +5,16 @@
 //    reproduce the truth: the estimators (no low-pass) against the exact truth, every
 //    quantity's RMS error under 0.05 % of its peak-to-peak range away from the first and last
 //    second (measured at most 0.019 %). Through the paper's 3 Hz filter against the truth
-//    low-passed the same way, the quantities linear in the filtered signals (angles, rates,
+//    low-passed by scipy (scipy_lowpass.py: butter + sosfiltfilt, not the project's dsp code,
+//    so that a fault of the filter design or the zero-phase pass shows instead of
+//    cancelling), the quantities linear in the filtered signals (angles, rates,
 //    Eq. 4) under 0.05 % (measured 0.017 %) and the paper's knee acceleration (acc_t) under
 //    1 % (measured 0.49 %); the other knee components are printed only: the paper filters the
 //    raw signals and then rotates by the filtered angle, which does not commute with
 //    low-passing the true global acceleration (several % at 4.6 km/h).
 //  - Table 2: realistic signals at the paper's five speeds, calibrated by kinelog calibrate
-//    from the generator's own calibration captures, compared at zero lag: RMS at or below and
+//    from the generator's own calibration captures, against the truth low-passed by scipy,
+//    compared at zero lag: RMS at or below and
 //    CMC at or above the paper's Table 2 at that speed (paper_results.hpp, the one copy of the
 //    paper's figures); the lag a search would find under 1 ms (a tenth of a sample).
 #include <gtest/gtest.h>
@@ -39,6 +42,8 @@ using kinelog::host::KinematicsQuantity;
 const std::string kSim = std::string(KINELOG_BIN_DIR) + "/kinelog-sim";
 const std::string kHost = std::string(KINELOG_BIN_DIR) + "/kinelog";
 const std::string kWinter = std::string(KINELOG_SHARED_DATA) + "/winter/winter-normal-cadence.csv";
+const std::string kPython = KINELOG_DEBIAN_PYTHON3;  // Debian's, with scipy
+const std::string kScipyLowpass = KINELOG_SCIPY_LOWPASS;
 constexpr double kWalkSeconds = 40.0;
 
 class KinematicsAcceptance : public ::testing::Test {
@@ -67,6 +72,14 @@ class KinematicsAcceptance : public ::testing::Test {
             FAIL() << command << "\nexit " << (WIFEXITED(rc) ? WEXITSTATUS(rc) : -1) << ":\n"
                    << text.str();
         }
+    }
+
+    // The truth IN low-passed at 3 Hz (6th order, zero phase) by scipy into OUT.
+    void scipy_lowpass(const std::string& in, const std::string& out) {
+        if (kPython.find("NOTFOUND") != std::string::npos) {
+            FAIL() << "/usr/bin/python3 (Debian's, with scipy) not found: run scripts/setup.sh";
+        }
+        run(kPython + " " + kScipyLowpass + " " + in + " " + out + " 3 6");
     }
 
     nlohmann::json compare_json(const std::string& ref, const std::string& est,
@@ -144,13 +157,16 @@ TEST_F(KinematicsAcceptance, NoiseFreeSignalsReproduceTheTruth) {
                                  " --duration " + std::to_string(kWalkSeconds) + " --winter " +
                                  kWinter + " -o " + path("walk.csv");
         run(walk + " --truth " + path("truth.csv") + " --true-calibration " + path("ideal.json"));
-        run(walk + " --truth " + path("truth-3hz.csv") + " --truth-lowpass 3");
-        // The estimators alone (no low-pass, full rate) against the exact truth.
+        scipy_lowpass(path("truth.csv"), path("truth-3hz.csv"));
+        // The estimators alone (no low-pass, full rate) against the exact truth. The paper's
+        // angles: its equations are exact on exact signals, while the default fused angles
+        // trust gravity's inclination at samples where the joint accelerates a little
+        // (docs/kinematics.md "Drift-free angles"; the realistic Table 2 below runs them).
         run(kHost + " kinematics " + path("walk.csv") + " -c " + path("ideal.json") +
-            " --no-filter --output-rate 0 -o " + path("raw.csv"));
+            " --angle paper --no-filter --output-rate 0 -o " + path("raw.csv"));
         // The paper's processing (3 Hz zero-phase, 50 Hz) against the truth processed alike.
-        run(kHost + " kinematics " + path("walk.csv") + " -c " + path("ideal.json") + " -o " +
-            path("kin.csv"));
+        run(kHost + " kinematics " + path("walk.csv") + " -c " + path("ideal.json") +
+            " --angle paper -o " + path("kin.csv"));
         if (HasFatalFailure()) return;
         // Same clock on both sides: no alignment, so that a delay would count as error.
         const auto raw = compare_json(path("truth.csv"), path("raw.csv"), "--max-lag 0");
@@ -186,7 +202,7 @@ TEST_F(KinematicsAcceptance, NoiseFreeCriterionSeesAGeometryError) {
                              " --true-calibration " + path("ideal.json");
     run(walk);
     run(kHost + " kinematics " + path("walk.csv") + " -c " + path("ideal.json") +
-        " --no-filter --output-rate 0 --shank.r2_m 0.362 -o " + path("raw.csv"));
+        " --angle paper --no-filter --output-rate 0 --shank.r2_m 0.362 -o " + path("raw.csv"));
     if (HasFatalFailure()) return;
     const auto c = compare_json(path("truth.csv"), path("raw.csv"), "--max-lag 0");
     if (HasFatalFailure()) return;
@@ -219,7 +235,8 @@ TEST_F(KinematicsAcceptance, RealisticWalksAtFiveSpeedsMeetThePapersTable2) {
         const std::string speed = std::to_string(p.speed_kmh);
         run(kSim + " walk --seed " + std::to_string(kSeed) + " --speed " + speed + " --duration " +
             std::to_string(kWalkSeconds) + " --winter " + kWinter + " -o " + path("walk.csv") +
-            " --truth " + path("truth.csv") + " --truth-lowpass 3");
+            " --truth " + path("truth-raw.csv"));
+        scipy_lowpass(path("truth-raw.csv"), path("truth.csv"));
         run(kHost + " kinematics " + path("walk.csv") + " -c " + path("calibration.json") + " -o " +
             path("kin.csv"));
         if (HasFatalFailure()) return;
