@@ -270,7 +270,7 @@ TEST(UsbReadAhead, KeepsTheBusFullAtTheBoardsSpiClockAndAtHalfOfIt) {
         const StreamRun run = stream_frames(hz);
         const double bound = std::ceil(kDrainFrames);
         std::printf(
-            "SPI %.0f MHz: %.2f ms a chunk read; %u chunks in %llu frames "
+            "SPI %.0f MHz: %.2f ms a chunk read, %u chunks in %llu frames "
             "(the bus's drain time alone %.1f)\n",
             hz / 1e6, run.chunk_read_ms, kStreamChunks, static_cast<unsigned long long>(run.frames),
             kDrainFrames);
@@ -291,7 +291,7 @@ TEST(UsbReadAhead, AFlashSlowerThanTheBusSetsThePace) {
     const StreamRun run = stream_frames(5'000'000);
     const double floor_ms = (kStreamChunks - 2) * run.chunk_read_ms + 65.0 / 19.0;
     std::printf(
-        "SPI 5 MHz: %.2f ms a chunk read; %u chunks in %llu frames (30 reads and a "
+        "SPI 5 MHz: %.2f ms a chunk read, %u chunks in %llu frames (30 reads and a "
         "drain %.1f ms, the bus's drain time alone %.1f)\n",
         run.chunk_read_ms, kStreamChunks, static_cast<unsigned long long>(run.frames), floor_ms,
         kDrainFrames);
