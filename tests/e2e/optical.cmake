@@ -21,3 +21,10 @@ kinelog_add_cli_test(NAME cli.compare.bad_quantity
             ${CMAKE_CURRENT_BINARY_DIR}/qualisys-reference.csv
     EXPECT_EXIT 2 EXPECT_OUTPUT "'knee\\.angel' is not a kinematics column")
 set_tests_properties(cli.compare.bad_quantity PROPERTIES FIXTURES_REQUIRED qualisys_reference)
+# -q is repeatable: each one adds a quantity (it was refused as given twice).
+kinelog_add_cli_test(NAME cli.compare.repeated_quantity
+    COMMAND kinelog compare -q shank.angle -q thigh.angle
+            ${CMAKE_CURRENT_BINARY_DIR}/qualisys-reference.csv
+            ${CMAKE_CURRENT_BINARY_DIR}/qualisys-reference.csv
+    EXPECT_EXIT 0 EXPECT_OUTPUT "shank\\.angle +rad +340 .*thigh\\.angle +rad +340 ")
+set_tests_properties(cli.compare.repeated_quantity PROPERTIES FIXTURES_REQUIRED qualisys_reference)

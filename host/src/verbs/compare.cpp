@@ -105,7 +105,9 @@ int run_compare(int argc, char** argv) {
     app.add_option("-q,--quantity", quantity_names,
                    "quantity (column name, e.g. knee.angle) to compare; repeatable; default: every "
                    "column known in both files")
-        ->expected(1);
+        // One value per -q (so that the two files after it stay positional), any number of -q.
+        ->expected(1)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
     app.add_option("--align-on", align_on,
                    "quantity whose cross-correlation gives the lag (default: shank.angle if "
                    "compared, else the first compared quantity)");
