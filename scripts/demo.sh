@@ -90,6 +90,12 @@ echo "== 4. calibration from the downloaded pose sessions, into every walking se
 echo "== 5. per walking session: kinematics, comparison with the truth"
 summary="$out/summary.txt"
 : > "$summary"
+angles=()
+# The three angles' RMS against the session's reference, for the angles table.
+rms_of() {
+    "$bin/kinelog" compare "$dir/reference.csv" "$1" --trim 1 -q shank.angle -q thigh.angle \
+        -q knee.angle | awk '$1 ~ /\.angle$/ { printf " %8.4f", $4 }'
+}
 for i in "${!speeds[@]}"; do
     speed=${speeds[$i]}
     dir=${walks[$i]}
@@ -105,6 +111,11 @@ for i in "${!speeds[@]}"; do
         "$bin/kinelog" compare "$dir/reference.csv" "$dir/kinematics.csv" --trim 1 --paper "$speed" |
             sed -n '/^the paper/,$p'
     } >> "$summary"
+    # The paper's angles (the gyro integrated from the static period) beside the default
+    # fused ones, for contrast: on a trial of seconds both hold; over hours only the fused.
+    "$bin/kinelog" kinematics "$dir" --static-window "$static_window_s" --angle paper \
+        -o "$dir/kinematics-paper-angles.csv" 2>/dev/null
+    angles+=("$(printf '%-5s' "$speed")$(rms_of "$dir/kinematics.csv")   $(rms_of "$dir/kinematics-paper-angles.csv")")
 done
 
 echo "== 6. report"
@@ -113,6 +124,11 @@ report=$("$bin/kinelog" report "${walks[@]}" --speed "${speeds[@]}" --trim 1 -q 
 echo
 echo "== summary: sensors against the simulated truth (units rad, rad/s, m/s^2, rad/s^2)"
 cat "$summary"
+echo
+echo "== angles: RMS against the truth (rad), fused (the default) and the paper's (--angle paper)"
+echo "      ------------ fused -----------   ------------ paper -----------"
+echo "km/h     shank    thigh     knee      shank    thigh     knee"
+printf '%s\n' "${angles[@]}"
 echo
 echo "Sessions (downloaded, one directory each): $out/sessions"
 echo "Report: $report"
