@@ -53,22 +53,6 @@ Jet smooth_rotation(double t, double t0, double duration, double angle) {
             angle * 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (duration * duration)};
 }
 
-// Sum of sines: value and derivatives of a postural sway component.
-Jet sway(double t, double amp_rad, double hz, double phase) {
-    const double w = 2.0 * kPi * hz;
-    return {amp_rad * std::sin(w * t + phase), amp_rad * w * std::cos(w * t + phase),
-            -amp_rad * w * w * std::sin(w * t + phase)};
-}
-
-// Acceleration of the proximal end of a segment whose distal end is fixed (standing):
-// proximal = distal + L u_r, u_r = (-sin phi, cos phi).
-Vec2 proximal_acc(const SegmentMotion& m, double length) {
-    const double s = std::sin(m.phi);
-    const double c = std::cos(m.phi);
-    const double om2 = m.omega * m.omega;
-    return {length * (-c * m.alpha + s * om2), length * (-s * m.alpha - c * om2)};
-}
-
 }  // namespace
 
 FrontEndUnit FrontEndUnit::nominal() {
@@ -267,21 +251,52 @@ SessionGenerator::Walk SessionGenerator::walk(const WinterCurves& curves, const 
     return w;
 }
 
+SessionGenerator::Walk SessionGenerator::day(const DayModel& model,
+                                             const SpeedScaling& scaling) const {
+    const Realism& re = config_.realism;
+    const double wv = 2.0 * kPi * re.vibration_hz;
+    const double duration_s = model.segments().back().end_s;
+    auto motion = [&](double t) {
+        const BodyState s = model.at(t);
+        std::array<StripState, 2> f{};
+        f[0] = {s.shank, s.knee_acc, 1.0, {}};
+        f[1] = {s.thigh, s.hip_acc, 1.0, {}};
+        DayModel::Strike hs;
+        if (re.vibration_m_s2 > 0.0 && model.last_strike(t, hs)) {
+            // As in walk(): the burst grows with speed and with the bout's ramps.
+            const double dt = t - hs.time_s;
+            const double env = re.vibration_m_s2 * hs.speed_kmh / scaling.reference_speed_kmh *
+                               hs.weight * std::exp(-dt / re.vibration_decay_s);
+            const double sv = env * std::sin(wv * dt);
+            const double cv = env * std::sin(wv * dt + 1.0);
+            f[0].vibration = {0.5 * cv, sv, 0.8 * cv, 1.2 * sv};
+            f[1].vibration = {0.15 * cv, 0.3 * sv, 0.25 * cv, 0.35 * sv};
+        }
+        return f;
+    };
+    char name[64];
+    std::snprintf(name, sizeof name, "day %.3f s %zu segments", duration_s,
+                  model.segments().size());
+    Walk w;
+    w.capture = render(name, duration_s, motion);
+    w.capture.metadata = base_metadata("day");
+    const DaySegment& first = model.segments().front();
+    w.capture.metadata.set("static_period_s",
+                           number_text(first.start_s) + " " + number_text(first.end_s));
+    w.truth.metadata = w.capture.metadata;
+    w.truth.metadata.set("capture", "day truth");
+    w.truth.metadata.set("shank.r1_m", number_text(setup_.shank.r1_true_m));
+    w.truth.metadata.set("shank.r2_m", number_text(setup_.shank.r2_true_m));
+    w.truth.metadata.set("thigh.r1_m", number_text(setup_.thigh.r1_true_m));
+    w.truth.metadata.set("thigh.r2_m", number_text(setup_.thigh.r2_true_m));
+    for (double t : w.capture.time_s) w.truth.push_back(truth_frame(t, model.at(t)));
+    w.events = model.events();
+    return w;
+}
+
 SessionGenerator::Walk SessionGenerator::quiet_standing(double duration_s,
                                                         const BodyGeometry& body) const {
-    auto state = [&](double t) {
-        const Jet sh0 = sway(t, 0.6 * kDeg, 0.25, 0.0);
-        const Jet sh1 = sway(t, 0.3 * kDeg, 0.7, 1.0);
-        const Jet th1 = sway(t, 0.2 * kDeg, 0.4, 2.0);
-        BodyState s;
-        s.shank = {sh0.value + sh1.value, sh0.d1 + sh1.d1, sh0.d2 + sh1.d2};
-        s.thigh = {0.8 * s.shank.phi + th1.value, 0.8 * s.shank.omega + th1.d1,
-                   0.8 * s.shank.alpha + th1.d2};
-        s.knee_acc = proximal_acc(s.shank, body.shank_length_m);
-        const Vec2 rel = proximal_acc(s.thigh, body.thigh_length_m);
-        s.hip_acc = {s.knee_acc.x + rel.x, s.knee_acc.y + rel.y};
-        return s;
-    };
+    auto state = [&](double t) { return quiet_standing_state(t, body); };
     auto motion = [&](double t) {
         const BodyState s = state(t);
         std::array<StripState, 2> f{};

@@ -51,26 +51,6 @@ std::size_t column_of(const std::string& line, std::size_t index) {
     return col;
 }
 
-// Quintic smoothstep on [0, 1] with zero first and second derivatives at both ends,
-// so the transition from standing into walking has continuous acceleration.
-Jet smoothstep(double t, double t0, double duration) {
-    if (duration <= 0.0) return {t >= t0 ? 1.0 : 0.0, 0.0, 0.0};
-    const double u = (t - t0) / duration;
-    if (u <= 0.0) return {};
-    if (u >= 1.0) return {1.0, 0.0, 0.0};
-    const double u2 = u * u;
-    const double u3 = u2 * u;
-    const double value = u3 * (10.0 - 15.0 * u + 6.0 * u2);
-    const double d1 = 30.0 * u2 * (1.0 - u) * (1.0 - u) / duration;
-    const double d2 = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (duration * duration);
-    return {value, d1, d2};
-}
-
-Jet product(const Jet& w, const Jet& g) {
-    return {w.value * g.value, w.d1 * g.value + w.value * g.d1,
-            w.d2 * g.value + 2.0 * w.d1 * g.d1 + w.value * g.d2};
-}
-
 }  // namespace
 
 WinterCurves load_winter_csv(const std::string& path) {
@@ -227,6 +207,62 @@ Jet FourierSeries::at_phase(double p) const {
     return j;
 }
 
+// The transitions between standing and walking have continuous acceleration.
+Jet smoothstep(double t, double t0, double duration) {
+    if (duration <= 0.0) return {t >= t0 ? 1.0 : 0.0, 0.0, 0.0};
+    const double u = (t - t0) / duration;
+    if (u <= 0.0) return {};
+    if (u >= 1.0) return {1.0, 0.0, 0.0};
+    const double u2 = u * u;
+    const double u3 = u2 * u;
+    const double value = u3 * (10.0 - 15.0 * u + 6.0 * u2);
+    const double d1 = 30.0 * u2 * (1.0 - u) * (1.0 - u) / duration;
+    const double d2 = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (duration * duration);
+    return {value, d1, d2};
+}
+
+Jet product(const Jet& a, const Jet& b) {
+    return {a.value * b.value, a.d1 * b.value + a.value * b.d1,
+            a.d2 * b.value + 2.0 * a.d1 * b.d1 + a.value * b.d2};
+}
+
+Vec2 proximal_acc(const SegmentMotion& m, double length) {
+    const double s = std::sin(m.phi);
+    const double c = std::cos(m.phi);
+    const double om2 = m.omega * m.omega;
+    return {length * (-c * m.alpha + s * om2), length * (-s * m.alpha - c * om2)};
+}
+
+// Sum of sines: value and derivatives of a postural sway component.
+static Jet sway(double t, double amp_rad, double hz, double phase) {
+    const double w = 2.0 * kPi * hz;
+    return {amp_rad * std::sin(w * t + phase), amp_rad * w * std::cos(w * t + phase),
+            -amp_rad * w * w * std::sin(w * t + phase)};
+}
+
+BodyState quiet_standing_state(double t, const BodyGeometry& body, const Jet& envelope) {
+    constexpr double kDeg = kPi / 180.0;
+    const Jet sh0 = sway(t, 0.6 * kDeg, 0.25, 0.0);
+    const Jet sh1 = sway(t, 0.3 * kDeg, 0.7, 1.0);
+    const Jet th1 = sway(t, 0.2 * kDeg, 0.4, 2.0);
+    const Jet shank = product(envelope, {sh0.value + sh1.value, sh0.d1 + sh1.d1, sh0.d2 + sh1.d2});
+    const Jet thigh =
+        product(envelope, {0.8 * (sh0.value + sh1.value) + th1.value,
+                           0.8 * (sh0.d1 + sh1.d1) + th1.d1, 0.8 * (sh0.d2 + sh1.d2) + th1.d2});
+    BodyState s;
+    s.shank = {shank.value, shank.d1, shank.d2};
+    s.thigh = {thigh.value, thigh.d1, thigh.d2};
+    s.knee_acc = proximal_acc(s.shank, body.shank_length_m);
+    const Vec2 rel = proximal_acc(s.thigh, body.thigh_length_m);
+    s.hip_acc = {s.knee_acc.x + rel.x, s.knee_acc.y + rel.y};
+    return s;
+}
+
+double stride_time_s(double speed_kmh, const SpeedScaling& scaling) {
+    return scaling.reference_stride_s *
+           std::pow(speed_kmh / scaling.reference_speed_kmh, -scaling.cadence_exponent);
+}
+
 AxisForce specific_force(const SegmentMotion& m, Vec2 a0, double r_m, double g) {
     const double s = std::sin(m.phi);
     const double c = std::cos(m.phi);
@@ -250,7 +286,7 @@ WalkingModel::WalkingModel(const WinterCurves& curves, const WalkTiming& timing,
       body_(body),
       foot_off_phase_(sim::foot_off_phase(curves)) {
     const double ratio = timing.speed_kmh / scaling.reference_speed_kmh;
-    stride_s_ = scaling.reference_stride_s * std::pow(ratio, -scaling.cadence_exponent);
+    stride_s_ = stride_time_s(timing.speed_kmh, scaling);
     amplitude_ = scaling.reference_amplitude * std::pow(ratio, scaling.amplitude_exponent);
 }
 
@@ -259,12 +295,13 @@ std::vector<host::GaitEventTime> WalkingModel::events(double duration_s) const {
     // walking starts; the first heel strike, at the end of standing, has no motion yet and
     // belongs to the standing.
     std::vector<host::GaitEventTime> out;
+    const double end_s = std::min(duration_s, timing_.stand_s + timing_.walk_s + 1e-9);
     for (int k = 0;; ++k) {
         const double ic = timing_.stand_s + static_cast<double>(k) * stride_s_;
         const double fc = ic + foot_off_phase_ * stride_s_;
-        if (ic > duration_s) break;
+        if (ic > end_s) break;
         if (k > 0) out.push_back({ic, gait::EventKind::initial_contact});
-        if (fc <= duration_s) out.push_back({fc, gait::EventKind::final_contact});
+        if (fc <= end_s) out.push_back({fc, gait::EventKind::final_contact});
     }
     return out;
 }
@@ -278,7 +315,13 @@ BodyState WalkingModel::at(double t) const {
     p -= std::floor(p);
     st.gait_phase = p;
     st.walking = tw >= 0.0;
-    const Jet w = smoothstep(t, timing_.stand_s, timing_.ramp_s);
+    Jet w = smoothstep(t, timing_.stand_s, timing_.ramp_s);
+    if (std::isfinite(timing_.walk_s)) {
+        const Jet down =
+            smoothstep(t, timing_.stand_s + timing_.walk_s - timing_.ramp_s, timing_.ramp_s);
+        w = product(w, Jet{1.0 - down.value, -down.d1, -down.d2});
+        st.walking = st.walking && tw <= timing_.walk_s;
+    }
 
     // Angles scaled about their cycle mean, converted to rad and to time derivatives.
     auto scaled = [&](const FourierSeries& s) {

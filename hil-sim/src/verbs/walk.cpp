@@ -1,6 +1,8 @@
-// `kinelog-sim walk` and `kinelog-sim standing`: simulated captures of a treadmill walk or
-// of quiet standing, with their exact truth, from the walking generator.
+// `kinelog-sim walk`, `kinelog-sim standing` and `kinelog-sim day`: simulated captures of a
+// treadmill walk, of quiet standing or of a long mixed recording, with their exact truth,
+// from the walking generator.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 
@@ -35,7 +37,7 @@ struct CommonOptions {
     double truth_lowpass_hz = 0.0;
 };
 
-void add_common(CLI::App& app, CommonOptions& o) {
+void add_common(CLI::App& app, CommonOptions& o, bool with_duration = true) {
     app.add_option("-o,--out", o.out, "capture CSV to write (volts at the ADC pins)")->required();
     app.add_option("--truth", o.truth,
                    "kinematics CSV to write with the exact truth (default: none)");
@@ -46,9 +48,10 @@ void add_common(CLI::App& app, CommonOptions& o) {
     app.add_option("--rate", o.rate_hz, "sample rate in Hz (100 or more)")
         ->capture_default_str()
         ->check(CLI::Range(100.0, 10000.0));
-    app.add_option("--duration", o.duration_s, "length of the capture in s")
-        ->capture_default_str()
-        ->check(CLI::Range(1.0, 86400.0));
+    if (with_duration)
+        app.add_option("--duration", o.duration_s, "length of the capture in s")
+            ->capture_default_str()
+            ->check(CLI::Range(1.0, 86400.0));
     app.add_flag("--ideal", o.ideal,
                  "exact signals: nominal front end, no noise, drift, vibration or quantisation, "
                  "tape-measured r1/r2 equal to the true ones");
@@ -132,6 +135,91 @@ int run_walk(int argc, char** argv) {
     return 0;
 }
 
+int run_day(int argc, char** argv) {
+    CLI::App app{
+        "Simulates a long mixed recording: standing first (the static period), then walking "
+        "bouts at speeds drawn from --speeds, turns (a few slower strides), pauses, standing "
+        "and sitting (sitting down, seated, standing up), drawn from --seed and joined without "
+        "a jump, each bout ramping in and out of steady walking (docs/simulated-subject.md). "
+        "Writes the capture (-o) and, as `walk` does, --truth and --events; --segments writes "
+        "the plan. Prints the plan's summary."};
+    CommonOptions o;
+    add_common(app, o, false);
+    kinelog::sim::DayPlan plan;
+    double minutes = 60.0;
+    std::string winter = default_winter();
+    std::string events;
+    std::string segments;
+    app.add_option("--minutes", minutes, "length of the capture in minutes")
+        ->capture_default_str()
+        ->check(CLI::Range(1.0, 1440.0));
+    app.add_option("--stand", plan.first_stand_s, "standing still at the start, s")
+        ->capture_default_str()
+        ->check(CLI::Range(3.0, 600.0));
+    app.add_option("--ramp", plan.ramp_s, "transition into and out of each walking bout, s")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 10.0));
+    app.add_option("--speeds", plan.speeds_kmh, "walking speeds in km/h, one drawn per bout")
+        ->delimiter(',')
+        ->capture_default_str()
+        ->check(CLI::Range(0.5, 8.0));
+    app.add_option("--bout-min", plan.bout_min_s, "shortest walking bout, s")
+        ->capture_default_str()
+        ->check(CLI::Range(1.0, 3600.0));
+    app.add_option("--bout-max", plan.bout_max_s, "longest walking bout, s")
+        ->capture_default_str()
+        ->check(CLI::Range(1.0, 3600.0));
+    app.add_option("--winter", winter, "Winter's normative gait curves (CSV)")
+        ->capture_default_str();
+    app.add_option("--events", events,
+                   "also write the true gait events of every bout (CSV time_s,event, as `walk "
+                   "--events`; docs/gait.md)");
+    app.add_option("--segments", segments,
+                   "also write the plan (CSV start_s,end_s,activity,speed_km_h,strides)");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return kinelog::cli::usage_exit(app, e);
+    }
+    try {
+        if (winter.empty()) throw kinelog::host::InputError("no --winter file given");
+        if (plan.bout_min_s > plan.bout_max_s)
+            throw kinelog::host::InputError("--bout-min exceeds --bout-max");
+        plan.seed = o.seed;
+        plan.duration_s = 60.0 * minutes;
+        const auto curves = kinelog::sim::load_winter_csv(winter);
+        const kinelog::sim::DayModel model(curves, kinelog::sim::plan_day(plan), plan.ramp_s);
+        const kinelog::sim::SessionGenerator gen(config_of(o));
+        const auto w = gen.day(model);
+        write_outputs(o, gen, w);
+        std::vector<std::pair<std::filesystem::path, std::string>> files;
+        if (!events.empty()) files.emplace_back(events, kinelog::host::gait_events_csv(w.events));
+        if (!segments.empty())
+            files.emplace_back(segments, kinelog::sim::day_segments_csv(model.segments()));
+        if (!files.empty()) kinelog::host::write_files_atomically(files);
+        double walking = 0.0, sitting = 0.0;
+        std::size_t bouts = 0, turns = 0;
+        for (const auto& s : model.segments()) {
+            if (s.walking()) walking += s.end_s - s.start_s;
+            if (s.activity == kinelog::sim::Activity::walk) ++bouts;
+            if (s.activity == kinelog::sim::Activity::turn) ++turns;
+            if (s.activity == kinelog::sim::Activity::sit) sitting += s.end_s - s.start_s;
+        }
+        std::printf(
+            "%.0f s: %zu walking bouts and %zu turns (%.0f s walking, %zu ICs), %.0f s "
+            "sitting, %zu segments\n",
+            plan.duration_s, bouts, turns, walking,
+            static_cast<std::size_t>(std::count_if(
+                w.events.begin(), w.events.end(),
+                [](const auto& e) { return e.kind == kinelog::gait::EventKind::initial_contact; })),
+            sitting, model.segments().size());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "kinelog-sim day: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
+
 int run_standing(int argc, char** argv) {
     CLI::App app{
         "Simulates quiet standing (a small postural sway about upright) through the same "
@@ -160,3 +248,7 @@ int run_standing(int argc, char** argv) {
 
 KINELOG_VERB("walk", "simulate a treadmill walk: capture CSV and truth", run_walk);
 KINELOG_VERB("standing", "simulate quiet standing: capture CSV and truth", run_standing);
+KINELOG_VERB(
+    "day",
+    "simulate a long mixed recording (standing, sitting, walking bouts): capture, truth, events",
+    run_day);

@@ -17,6 +17,7 @@
 #include "kinelog/host/capture_csv.hpp"
 #include "kinelog/host/kinematics_csv.hpp"
 #include "kinelog/session_setup.hpp"
+#include "kinelog/sim/day_scenario.hpp"
 #include "kinelog/sim/gait_model.hpp"
 
 namespace kinelog::sim {
@@ -101,6 +102,11 @@ class SessionGenerator {
     };
     Walk walk(const WinterCurves& curves, const WalkTiming& timing, double duration_s,
               const BodyGeometry& body = {}, const SpeedScaling& scaling = {}) const;
+
+    /// A long mixed recording (day_scenario.hpp) from 0 to the end of its last segment,
+    /// with the heel-strike vibration of every walking bout as `walk` has it, its truth
+    /// and the events of every bout.
+    Walk day(const DayModel& model, const SpeedScaling& scaling = {}) const;
 
     /// Quiet standing with a small postural sway, and its truth.
     Walk quiet_standing(double duration_s, const BodyGeometry& body = {}) const;

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -95,10 +96,16 @@ struct BodyGeometry {
     double hip_forward_m = 0.035;   // half the fore-aft hip excursion about the mean speed
 };
 
+/// Stride time of the scaled curves at a speed: T(v) of SpeedScaling.
+double stride_time_s(double speed_kmh, const SpeedScaling& scaling = {});
+
 struct WalkTiming {
     double speed_kmh = 4.6;
     double stand_s = 3.0;  // standing still at the start (the static period)
     double ramp_s = 2.0;   // smooth transition from standing into steady walking
+    /// Walking time from the end of standing; the last ramp_s of it blends back into
+    /// standing still (the same smoothstep, reversed). Infinite: walks to the end.
+    double walk_s = std::numeric_limits<double>::infinity();
 };
 
 /// One segment's angle and its derivatives.
@@ -125,6 +132,12 @@ struct BodyState {
     bool walking = false;     // past the standing period
 };
 
+/// Quintic smoothstep from 0 at t0 to 1 at t0 + duration, with zero first and second
+/// derivatives at both ends (a step at t0 when duration is not positive).
+Jet smoothstep(double t, double t0, double duration);
+/// The product of two functions of time, by the product rule.
+Jet product(const Jet& a, const Jet& b);
+
 /// Specific force (a - g_vec) along u_t and u_r at distance r from the segment's
 /// proximal joint, whose centre accelerates with a0: the exact rigid-body relations.
 struct AxisForce {
@@ -132,6 +145,15 @@ struct AxisForce {
     double r = 0.0;
 };
 AxisForce specific_force(const SegmentMotion& m, Vec2 a0, double r_m, double g);
+
+/// Acceleration of the proximal end of a segment whose distal end is fixed (standing,
+/// sitting with the foot on the ground): proximal = distal + length u_r.
+Vec2 proximal_acc(const SegmentMotion& m, double length);
+
+/// Quiet standing: the ankle fixed, shank and thigh swaying by sums of sines about upright
+/// (docs/simulated-subject.md), the sway multiplied by `envelope` (its value and
+/// derivatives: 1 is the full sway, a smoothstep fades it in or out).
+BodyState quiet_standing_state(double t, const BodyGeometry& body, const Jet& envelope = {1.0});
 
 /// Acceleration of the knee in the shank frame (tangential, radial).
 AxisForce knee_acc_shank_frame(const BodyState& s);
@@ -147,7 +169,9 @@ class WalkingModel {
     double amplitude_factor() const { return amplitude_; }
     double foot_off_phase() const { return foot_off_phase_; }
     /// The instrumented leg's initial contacts (phase 0) and foot-offs (foot_off_phase())
-    /// from the end of standing to `duration_s`, in time order; none while standing.
+    /// from the end of standing to `duration_s` (and to the end of walking, WalkTiming::
+    /// walk_s, whose last heel strike is the foot coming to rest), in time order; none
+    /// while standing.
     std::vector<host::GaitEventTime> events(double duration_s) const;
     const WalkTiming& timing() const { return timing_; }
 
