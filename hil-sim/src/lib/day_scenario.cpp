@@ -49,12 +49,18 @@ WalkTiming timing_of(const DaySegment& s, double ramp_s) {
 
 std::string_view activity_name(Activity a) {
     switch (a) {
-        case Activity::stand: return "stand";
-        case Activity::sit_down: return "sit-down";
-        case Activity::sit: return "sit";
-        case Activity::stand_up: return "stand-up";
-        case Activity::walk: return "walk";
-        case Activity::turn: return "turn";
+        case Activity::stand:
+            return "stand";
+        case Activity::sit_down:
+            return "sit-down";
+        case Activity::sit:
+            return "sit";
+        case Activity::stand_up:
+            return "stand-up";
+        case Activity::walk:
+            return "walk";
+        case Activity::turn:
+            return "turn";
     }
     return "?";
 }
@@ -153,7 +159,8 @@ DayModel::DayModel(const WinterCurves& curves, std::vector<DaySegment> segments,
     for (std::size_t i = 0; i < segments_.size(); ++i) {
         const DaySegment& s = segments_[i];
         starts_.push_back(s.start_s);
-        if (!(s.end_s > s.start_s) || (i > 0 && std::fabs(s.start_s - segments_[i - 1].end_s) > 1e-9))
+        if (!(s.end_s > s.start_s) ||
+            (i > 0 && std::fabs(s.start_s - segments_[i - 1].end_s) > 1e-9))
             throw host::InputError("day segments must be contiguous and not empty");
         walk_index_.push_back(s.walking() ? static_cast<int>(walks_.size()) : -1);
         if (s.walking()) walks_.emplace_back(curves, timing_of(s, ramp_s), body, scaling);
@@ -190,11 +197,12 @@ BodyState DayModel::at(double t) const {
             Jet u = smoothstep(t, s.start_s, d);
             if (s.activity == Activity::stand_up) u = {1.0 - u.value, -u.d1, -u.d2};
             const Jet lean = bump(t, s.start_s, d);
-            return foot_on_ground({-kShankLeanRad * lean.value, -kShankLeanRad * lean.d1,
-                                   -kShankLeanRad * lean.d2},
-                                  {up.value * u.value, up.value * u.d1, up.value * u.d2}, body_);
+            return foot_on_ground(
+                {-kShankLeanRad * lean.value, -kShankLeanRad * lean.d1, -kShankLeanRad * lean.d2},
+                {up.value * u.value, up.value * u.d1, up.value * u.d2}, body_);
         }
-        case Activity::sit: return foot_on_ground({}, up, body_);
+        case Activity::sit:
+            return foot_on_ground({}, up, body_);
     }
     return {};
 }
@@ -217,8 +225,7 @@ bool DayModel::last_strike(double t, Strike& out) const {
     const double hs = s.start_s + std::floor((t - s.start_s) / T) * T;
     const double ramp = std::max(ramp_s_, 1e-9);
     out.time_s = hs;
-    out.weight =
-        std::clamp(std::min((hs - s.start_s) / ramp, (s.end_s - hs) / ramp), 0.0, 1.0);
+    out.weight = std::clamp(std::min((hs - s.start_s) / ramp, (s.end_s - hs) / ramp), 0.0, 1.0);
     out.speed_kmh = s.speed_kmh;
     return true;
 }
