@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/gait_scoring.hpp"
 #include "kinelog/gait_events.hpp"
 #include "kinelog/host/gait.hpp"
 #include "kinelog/sim/gait_model.hpp"
@@ -31,117 +32,7 @@ const std::string kSim = std::string(KINELOG_BIN_DIR) + "/kinelog-sim";
 const std::string kHost = std::string(KINELOG_BIN_DIR) + "/kinelog";
 const std::string kWinter = std::string(KINELOG_SHARED_DATA) + "/winter/winter-normal-cadence.csv";
 
-// The acceptance figures (issue 14): found and false events, and the timing errors.
-constexpr double kMinFound = 0.99, kMaxFalse = 0.01;
-constexpr double kIcMedianS = 0.010, kIcP95S = 0.030, kFcMedianS = 0.020, kFcP95S = 0.050;
-constexpr double kStrideMaeS = 0.010;
-// A detection belongs to the true event of its kind nearest to it, if within this.
-constexpr double kMatchS = 0.2;
-
-double percentile(std::vector<double> v, double p) {
-    if (v.empty()) return std::nan("");
-    std::sort(v.begin(), v.end());
-    const double x = p * static_cast<double>(v.size() - 1);
-    const auto i = static_cast<std::size_t>(x);
-    const double f = x - static_cast<double>(i);
-    return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
-}
-
-struct KindScore {
-    std::size_t truth = 0, found = 0, detected = 0, false_events = 0;
-    std::vector<double> abs_error_s;
-    double found_fraction() const {
-        return truth ? static_cast<double>(found) / static_cast<double>(truth) : 1.0;
-    }
-    double false_fraction() const {
-        return detected ? static_cast<double>(false_events) / static_cast<double>(detected) : 0.0;
-    }
-};
-
-struct Score {
-    KindScore ic, fc;
-    std::size_t during_standing = 0;
-    std::size_t strides_compared = 0;
-    double stride_mae_s = std::nan("");
-};
-
-// Detections against the truth. Truth events count as to be found from `steady_s` (the
-// end of the start-up ramp) to `end_s` (a second before the recording ends: an FC shows by
-// the swing peak after it, which may lie beyond the end); every detection must match a true
-// event; the errors are those of the steady walk; a detection before `walk_s` is one during
-// standing.
-Score score(const std::vector<GaitEventTime>& truth, const std::vector<GaitEventTime>& detected,
-            double walk_s, double steady_s, double end_s) {
-    Score s;
-    std::vector<double> matched_truth_ic;  // per detected IC: its true time, or NaN
-    std::vector<double> detected_ic;
-    for (EventKind kind : {EventKind::initial_contact, EventKind::final_contact}) {
-        KindScore& k = kind == EventKind::initial_contact ? s.ic : s.fc;
-        std::vector<double> t, d;
-        for (const auto& e : truth)
-            if (e.kind == kind) t.push_back(e.time_s);
-        for (const auto& e : detected)
-            if (e.kind == kind) d.push_back(e.time_s);
-        std::vector<bool> used(t.size(), false);
-        for (double x : t) k.truth += x >= steady_s && x <= end_s ? 1 : 0;
-        k.detected = d.size();
-        for (double x : d) {
-            if (x < walk_s) ++s.during_standing;
-            std::optional<std::size_t> best;
-            for (std::size_t i = 0; i < t.size(); ++i)
-                if (!used[i] && std::fabs(t[i] - x) <= kMatchS &&
-                    (!best || std::fabs(t[i] - x) < std::fabs(t[*best] - x)))
-                    best = i;
-            if (kind == EventKind::initial_contact) {
-                detected_ic.push_back(x);
-                matched_truth_ic.push_back(best ? t[*best] : std::nan(""));
-            }
-            if (!best) {
-                ++k.false_events;
-                continue;
-            }
-            used[*best] = true;
-            if (t[*best] >= steady_s && t[*best] <= end_s) {
-                ++k.found;
-                k.abs_error_s.push_back(std::fabs(x - t[*best]));
-            }
-        }
-    }
-    // Stride times: consecutive detected ICs both matched, against their true stride.
-    double sum = 0.0;
-    for (std::size_t i = 0; i + 1 < detected_ic.size(); ++i) {
-        if (std::isnan(matched_truth_ic[i]) || std::isnan(matched_truth_ic[i + 1]) ||
-            matched_truth_ic[i] < steady_s)
-            continue;
-        sum += std::fabs((detected_ic[i + 1] - detected_ic[i]) -
-                         (matched_truth_ic[i + 1] - matched_truth_ic[i]));
-        ++s.strides_compared;
-    }
-    if (s.strides_compared) s.stride_mae_s = sum / static_cast<double>(s.strides_compared);
-    return s;
-}
-
-// True when the score meets every acceptance figure.
-bool meets_acceptance(const Score& s) {
-    return s.ic.found_fraction() >= kMinFound && s.fc.found_fraction() >= kMinFound &&
-           s.ic.false_fraction() <= kMaxFalse && s.fc.false_fraction() <= kMaxFalse &&
-           percentile(s.ic.abs_error_s, 0.5) <= kIcMedianS &&
-           percentile(s.ic.abs_error_s, 0.95) <= kIcP95S &&
-           percentile(s.fc.abs_error_s, 0.5) <= kFcMedianS &&
-           percentile(s.fc.abs_error_s, 0.95) <= kFcP95S && s.during_standing == 0 &&
-           s.strides_compared > 0 && s.stride_mae_s <= kStrideMaeS;
-}
-
-void print_score(double speed, const Score& s) {
-    std::printf(
-        "%5.1f  IC %3zu/%3zu found, %zu false, error median %5.1f p95 %5.1f ms | FC %3zu/%3zu "
-        "found, %zu false, "
-        "error median %5.1f p95 %5.1f ms | stride MAE %5.2f ms (%zu) | %zu during standing\n",
-        speed, s.ic.found, s.ic.truth, s.ic.false_events, 1e3 * percentile(s.ic.abs_error_s, 0.5),
-        1e3 * percentile(s.ic.abs_error_s, 0.95), s.fc.found, s.fc.truth, s.fc.false_events,
-        1e3 * percentile(s.fc.abs_error_s, 0.5), 1e3 * percentile(s.fc.abs_error_s, 0.95),
-        1e3 * s.stride_mae_s, s.strides_compared, s.during_standing);
-}
+using namespace kinelog::testing;  // the scoring (tests/support/gait_scoring.hpp)
 
 std::string read_text(const std::string& path) {
     std::ifstream in(path);
@@ -336,7 +227,7 @@ TEST_F(GaitCli, WalksAtFiveSpeedsMatchTheGeneratorsTruth) {
         const auto truth = kinelog::host::read_gait_events_csv(path("truth-events.csv"));
         const auto detected = kinelog::host::read_gait_events_csv(out + "/events.csv");
         const Score s = score(truth, detected, kStand, kStand + kRamp, kDuration - 1.0);
-        print_score(speed, s);
+        print_score(std::to_string(speed).substr(0, 3).c_str(), s);
         EXPECT_GE(s.ic.found_fraction(), kMinFound);
         EXPECT_GE(s.fc.found_fraction(), kMinFound);
         EXPECT_LE(s.ic.false_fraction(), kMaxFalse);
@@ -406,4 +297,88 @@ TEST_F(GaitCli, CaptureWithoutTheShankGyroIsRefusedAndNothingIsWritten) {
     EXPECT_FALSE(fs::exists(path("out/events.csv")));
     EXPECT_FALSE(fs::exists(path("out/strides.csv")));
     EXPECT_FALSE(fs::exists(path("out/gait-summary.json")));
+}
+
+// ---- kinelog gait on an hour of mixed activity (kinelog-sim day).
+
+namespace {
+
+struct PlannedSegment {
+    double start_s = 0.0, end_s = 0.0;
+    std::string activity;
+    bool walking() const { return activity == "walk" || activity == "turn"; }
+};
+
+// The plan `kinelog-sim day --segments` wrote (start_s,end_s,activity,speed_km_h,strides).
+std::vector<PlannedSegment> read_segments(const std::string& path) {
+    std::vector<PlannedSegment> out;
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+        std::stringstream ss(line);
+        std::string start, end, activity;
+        std::getline(ss, start, ',');
+        std::getline(ss, end, ',');
+        std::getline(ss, activity, ',');
+        out.push_back({std::stod(start), std::stod(end), activity});
+    }
+    return out;
+}
+
+}  // namespace
+
+// The issue's event acceptance on an hour of standing, sitting, walking bouts at the paper's
+// five speeds, turns and pauses (seed 7, realistic, calibrated by `kinelog calibrate`), one
+// `kinelog-sim day` and one `kinelog gait`. The events of each bout's ramps (2 s in, 2 s out)
+// need not be found, but every detection must match a true event; a detection outside every
+// walking bout (its segment's start to end) is one during standing or sitting; stride times
+// count within a bout from a steady IC.
+TEST_F(GaitCli, OneHourMixMatchesTheGeneratorsTruth) {
+    constexpr int kSeed = 7;
+    constexpr double kRamp = 2.0;
+    run(kSim + " calibration-captures --seed " + std::to_string(kSeed) + " -d " +
+        path("calibration"));
+    run(kHost + " calibrate " + path("calibration") + "/cal-*.csv -o " + path("calibration.json"));
+    std::string printed;
+    const std::string day = kSim + " day --seed " + std::to_string(kSeed) +
+                            " --minutes 60 --ramp " + std::to_string(kRamp) + " --winter " +
+                            kWinter + " -o " + path("day.csv") + " --events " +
+                            path("truth-events.csv") + " --segments " + path("segments.csv");
+    ASSERT_EQ(run_status(day, printed), 0) << day << "\n" << printed;
+    std::printf("%s", printed.c_str());
+    const std::string gait = kHost + " gait " + path("day.csv") + " -c " +
+                             path("calibration.json") + " -q -o " + path("gait");
+    ASSERT_EQ(run_status(gait, printed), 0) << gait << "\n" << printed;
+    const auto segments = read_segments(path("segments.csv"));
+    ASSERT_GT(segments.size(), 50u);
+    auto walking_segment = [&](double t) -> const PlannedSegment* {
+        for (const auto& s : segments)
+            if (s.walking() && t >= s.start_s && t <= s.end_s) return &s;
+        return nullptr;
+    };
+    ScoringRules rules;
+    rules.must_find = [&](double t) {
+        const PlannedSegment* s = walking_segment(t);
+        return s && t >= s->start_s + kRamp && t <= s->end_s - kRamp;
+    };
+    rules.not_walking = [&](double t) { return walking_segment(t) == nullptr; };
+    rules.stride_counts = [&](double t0, double t1) {
+        return rules.must_find(t0) && walking_segment(t0) == walking_segment(t1);
+    };
+    const auto truth = kinelog::host::read_gait_events_csv(path("truth-events.csv"));
+    const auto detected = kinelog::host::read_gait_events_csv(path("gait/events.csv"));
+    const Score s = score(truth, detected, rules);
+    print_score("1-hour mix", s);
+    EXPECT_GE(s.ic.found_fraction(), kMinFound);
+    EXPECT_GE(s.fc.found_fraction(), kMinFound);
+    EXPECT_LE(s.ic.false_fraction(), kMaxFalse);
+    EXPECT_LE(s.fc.false_fraction(), kMaxFalse);
+    EXPECT_LE(percentile(s.ic.abs_error_s, 0.5), kIcMedianS);
+    EXPECT_LE(percentile(s.ic.abs_error_s, 0.95), kIcP95S);
+    EXPECT_LE(percentile(s.fc.abs_error_s, 0.5), kFcMedianS);
+    EXPECT_LE(percentile(s.fc.abs_error_s, 0.95), kFcP95S);
+    EXPECT_EQ(s.during_standing, 0u);
+    EXPECT_GT(s.strides_compared, 1000u);
+    EXPECT_LE(s.stride_mae_s, kStrideMaeS);
 }
