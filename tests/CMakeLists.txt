@@ -8,6 +8,8 @@
 #   e2e/       both programs end to end: command lines, USB, sync bench, report, demo
 #   firmware/  the target images: QEMU runs, budgets, no semihosting
 #   bench/     the kinematics benchmark (support/: a helper it shares with tests/host)
+#   support/   headers the tests share: the generator's walks (host, bench), the scoring of
+#              gait events against the generator's truth (host)
 #   mutants/   the mutation check: faults compiled in, which the named tests must catch
 # board, fwapp, host and sim are GoogleTest executables; fwapp, host and sim drive the simulator.
 include(GoogleTest)
