@@ -167,10 +167,22 @@ void check_inclination_fusion(double bound, double integral_bound) {
                      T(gk::kGravity * std::cos(phi) - push * std::sin(phi)),
                      T(gk::kGravity * std::sin(phi) + push * std::cos(phi)),
                      T(gk::kGravity * std::cos(phi) - push * std::sin(phi)), T(0.5)};
+    // Standing first (the first sample is where the angle starts from gravity), then the
+    // push while the gyro reads 0.5 rad/s: the trapezoid gives (0 + 0.5) / 200 + 0.5 / 100.
+    const StripSample<T> still{T(gk::kGravity * std::sin(phi)), T(gk::kGravity * std::cos(phi)),
+                               T(gk::kGravity * std::sin(phi)), T(gk::kGravity * std::cos(phi)),
+                               T(0)};
+    shank.step(still, T(0));
+    KEXPECT_NEAR(shank.angle(), phi, 1e-3);
     shank.step(s, T(0.5));
     shank.step(s, T(0.5));
     KEXPECT(!shank.quiet());
-    KEXPECT_NEAR(shank.angle(), phi + 0.005, 1e-4);  // the gyro's 0.5 rad/s over 10 ms
+    KEXPECT_NEAR(shank.angle(), phi + 0.0075, 1e-3);
+    // A first sample that is not still keeps the given start.
+    InclinationFusion<T> pushed(e, rate, gk::kGravity, kShankFusionSettings, T(phi));
+    const StripSample<T> hard{s.t1 * T(2), s.r1, s.t2 * T(2), s.r2, T(0)};
+    pushed.step(hard, T(0));
+    KEXPECT_NEAR(pushed.angle(), phi, 1e-3);
 }
 
 constexpr Bounds kDoubleBounds{1e-9, 1e-12, 1e-9, 1e-12, 1e-12};

@@ -326,7 +326,7 @@ class InclinationFusion {
           reacquire_after_(static_cast<std::uint32_t>(settings.reacquire_after_s * rate_hz)),
           pi_(T(3.14159265358979323846)),
           two_pi_(T(2.0 * 3.14159265358979323846)),
-          angle_(start_angle) {}
+          angle_(wrapped(start_angle)) {}
 
     /// The angle at this sample; `omega` is the (re-zeroed) gyro, `s` the strip's
     /// calibrated specific forces.
@@ -336,10 +336,17 @@ class InclinationFusion {
         using std::fabs;
         using std::sin;
         const T bias = error_sum_ * bias_gain_;
+        const bool first = !started_;
         if (started_) angle_ += (previous_omega_ + omega - bias - bias) / twice_rate_;
         started_ = true;
         previous_omega_ = omega;
         const JointForce<T> f = joint_force(e_, s);
+        if (first) {
+            // The first sample: a recording starts standing, so gravity's inclination is
+            // the better start when the joint's force says the strip is nearly still.
+            const T m2 = f.t * f.t + f.r * f.r;
+            if (m2 >= reacquire_low_ && m2 <= reacquire_high_) angle_ = atan2(f.t, f.r);
+        }
         // Squared magnitudes, compared with squared bounds: no square root per sample.
         const T at = f.t - g_ * sin(angle_);
         const T ar = f.r - g_ * cos(angle_);
@@ -354,9 +361,7 @@ class InclinationFusion {
         else if (since_quiet_ < reacquire_after_)
             ++since_quiet_;
         if (quiet_) {
-            T err = atan2(f.t, f.r) - angle_;
-            while (err > pi_) err -= two_pi_;
-            while (err <= -pi_) err += two_pi_;
+            const T err = wrapped(atan2(f.t, f.r) - angle_);
             angle_ += err * gain_;
             // The integral term: a persistent error is a gyro bias, estimated as
             // -Ki x sum(err) and removed before integrating (a PI loop, critically damped
@@ -372,6 +377,14 @@ class InclinationFusion {
 
   private:
     static constexpr double square(double v) { return v * v; }
+    /// Into (-pi, pi]. The start is wrapped too: the corrections pull towards gravity's
+    /// inclination modulo 2 pi, so a start many turns away (the paper's angle at the first
+    /// sample after hours of integration to a late static period) would stay turns away.
+    T wrapped(T a) const {
+        while (a > pi_) a -= two_pi_;
+        while (a <= -pi_) a += two_pi_;
+        return a;
+    }
     Extrapolation<T> e_;
     T twice_rate_, gain_, bias_gain_, g_, max_joint2_, still_omega_, still_low_, still_high_;
     T reacquire_low_, reacquire_high_;
