@@ -118,6 +118,28 @@ SessionGenerator::SessionGenerator(const GeneratorConfig& config)
                                             : FrontEndUnit::nominal()),
       setup_(SubjectSetup::draw(config.seed, config.realism.tape_error_m)) {}
 
+host::CsvMetadata SessionGenerator::truth_metadata(const host::CsvMetadata& capture,
+                                                   const char* name) const {
+    host::CsvMetadata md = capture;
+    md.set("capture", name);
+    md.set("shank.r1_m", number_text(setup_.shank.r1_true_m));
+    md.set("shank.r2_m", number_text(setup_.shank.r2_true_m));
+    md.set("thigh.r1_m", number_text(setup_.thigh.r1_true_m));
+    md.set("thigh.r2_m", number_text(setup_.thigh.r2_true_m));
+    return md;
+}
+
+void SessionGenerator::add_heel_strike_vibration(Frame& f, double env, double dt) const {
+    const Realism& re = config_.realism;
+    const double wv = 2.0 * kPi * re.vibration_hz;
+    const double e = env * std::exp(-dt / re.vibration_decay_s);
+    const double sv = e * std::sin(wv * dt);
+    const double cv = e * std::sin(wv * dt + 1.0);
+    // The strip rocks on the soft tissue: the far point moves more than the near.
+    f[0].vibration = {0.5 * cv, sv, 0.8 * cv, 1.2 * sv};
+    f[1].vibration = {0.15 * cv, 0.3 * sv, 0.25 * cv, 0.35 * sv};
+}
+
 host::CsvMetadata SessionGenerator::base_metadata(const std::string& kind) const {
     host::CsvMetadata md;
     md.set("source", "kinelog-sim");
@@ -211,7 +233,6 @@ SessionGenerator::Walk SessionGenerator::walk(const WinterCurves& curves, const 
     const double stride = model.stride_s();
     // Heel-strike bursts grow with walking speed (harder impacts).
     const double burst = re.vibration_m_s2 * timing.speed_kmh / scaling.reference_speed_kmh;
-    const double wv = 2.0 * kPi * re.vibration_hz;
     auto motion = [&](double t) {
         const BodyState s = model.at(t);
         std::array<StripState, 2> f{};
@@ -223,12 +244,7 @@ SessionGenerator::Walk SessionGenerator::walk(const WinterCurves& curves, const 
             const double weight =
                 std::min(1.0, (t_hs - timing.stand_s) / std::max(timing.ramp_s, 1e-9));
             const double dt = t - t_hs;
-            const double env = burst * weight * std::exp(-dt / re.vibration_decay_s);
-            const double sv = env * std::sin(wv * dt);
-            const double cv = env * std::sin(wv * dt + 1.0);
-            // The strip rocks on the soft tissue: the far point moves more than the near.
-            f[0].vibration = {0.5 * cv, sv, 0.8 * cv, 1.2 * sv};
-            f[1].vibration = {0.15 * cv, 0.3 * sv, 0.25 * cv, 0.35 * sv};
+            add_heel_strike_vibration(f, burst * weight, dt);
         }
         return f;
     };
@@ -240,12 +256,7 @@ SessionGenerator::Walk SessionGenerator::walk(const WinterCurves& curves, const 
     w.capture.metadata.set("speed_km_h", number_text(timing.speed_kmh));
     w.capture.metadata.set("stride_s", number_text(stride));
     w.capture.metadata.set("static_period_s", number_text(0.0) + " " + number_text(timing.stand_s));
-    w.truth.metadata = w.capture.metadata;
-    w.truth.metadata.set("capture", "walk truth");
-    w.truth.metadata.set("shank.r1_m", number_text(setup_.shank.r1_true_m));
-    w.truth.metadata.set("shank.r2_m", number_text(setup_.shank.r2_true_m));
-    w.truth.metadata.set("thigh.r1_m", number_text(setup_.thigh.r1_true_m));
-    w.truth.metadata.set("thigh.r2_m", number_text(setup_.thigh.r2_true_m));
+    w.truth.metadata = truth_metadata(w.capture.metadata, "walk truth");
     for (double t : w.capture.time_s) w.truth.push_back(truth_frame(t, model.at(t)));
     w.events = model.events(w.capture.time_s.empty() ? 0.0 : w.capture.time_s.back());
     return w;
@@ -254,7 +265,6 @@ SessionGenerator::Walk SessionGenerator::walk(const WinterCurves& curves, const 
 SessionGenerator::Walk SessionGenerator::day(const DayModel& model,
                                              const SpeedScaling& scaling) const {
     const Realism& re = config_.realism;
-    const double wv = 2.0 * kPi * re.vibration_hz;
     const double duration_s = model.segments().back().end_s;
     auto motion = [&](double t) {
         const BodyState s = model.at(t);
@@ -265,12 +275,8 @@ SessionGenerator::Walk SessionGenerator::day(const DayModel& model,
         if (re.vibration_m_s2 > 0.0 && model.last_strike(t, hs)) {
             // As in walk(): the burst grows with speed and with the bout's ramps.
             const double dt = t - hs.time_s;
-            const double env = re.vibration_m_s2 * hs.speed_kmh / scaling.reference_speed_kmh *
-                               hs.weight * std::exp(-dt / re.vibration_decay_s);
-            const double sv = env * std::sin(wv * dt);
-            const double cv = env * std::sin(wv * dt + 1.0);
-            f[0].vibration = {0.5 * cv, sv, 0.8 * cv, 1.2 * sv};
-            f[1].vibration = {0.15 * cv, 0.3 * sv, 0.25 * cv, 0.35 * sv};
+            add_heel_strike_vibration(
+                f, re.vibration_m_s2 * hs.speed_kmh / scaling.reference_speed_kmh * hs.weight, dt);
         }
         return f;
     };
@@ -283,12 +289,7 @@ SessionGenerator::Walk SessionGenerator::day(const DayModel& model,
     const DaySegment& first = model.segments().front();
     w.capture.metadata.set("static_period_s",
                            number_text(first.start_s) + " " + number_text(first.end_s));
-    w.truth.metadata = w.capture.metadata;
-    w.truth.metadata.set("capture", "day truth");
-    w.truth.metadata.set("shank.r1_m", number_text(setup_.shank.r1_true_m));
-    w.truth.metadata.set("shank.r2_m", number_text(setup_.shank.r2_true_m));
-    w.truth.metadata.set("thigh.r1_m", number_text(setup_.thigh.r1_true_m));
-    w.truth.metadata.set("thigh.r2_m", number_text(setup_.thigh.r2_true_m));
+    w.truth.metadata = truth_metadata(w.capture.metadata, "day truth");
     for (double t : w.capture.time_s) w.truth.push_back(truth_frame(t, model.at(t)));
     w.events = model.events();
     return w;

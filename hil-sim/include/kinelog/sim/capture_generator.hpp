@@ -133,6 +133,10 @@ class SessionGenerator {
     template <class Motion>
     host::Capture render(const std::string& stream, double duration_s, Motion&& motion) const;
     host::CsvMetadata base_metadata(const std::string& kind) const;
+    /// The truth's metadata: the capture's, named `name`, with the true distances.
+    host::CsvMetadata truth_metadata(const host::CsvMetadata& capture, const char* name) const;
+    /// Adds a heel-strike burst of envelope `env` (m/s^2), `dt` s after the strike, to `f`.
+    void add_heel_strike_vibration(Frame& f, double env, double dt) const;
 
     GeneratorConfig config_;
     FrontEndUnit unit_;
