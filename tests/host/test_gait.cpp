@@ -41,6 +41,22 @@ std::string read_text(const std::string& path) {
     return text.str();
 }
 
+// Every acceptance figure of a score, each its own expectation (so that a failure names it),
+// with more than `min_strides` strides compared.
+void expect_acceptance(const Score& s, std::size_t min_strides) {
+    EXPECT_GE(s.ic.found_fraction(), kMinFound);
+    EXPECT_GE(s.fc.found_fraction(), kMinFound);
+    EXPECT_LE(s.ic.false_fraction(), kMaxFalse);
+    EXPECT_LE(s.fc.false_fraction(), kMaxFalse);
+    EXPECT_LE(percentile(s.ic.abs_error_s, 0.5), kIcMedianS);
+    EXPECT_LE(percentile(s.ic.abs_error_s, 0.95), kIcP95S);
+    EXPECT_LE(percentile(s.fc.abs_error_s, 0.5), kFcMedianS);
+    EXPECT_LE(percentile(s.fc.abs_error_s, 0.95), kFcP95S);
+    EXPECT_EQ(s.during_standing, 0u);
+    EXPECT_GT(s.strides_compared, min_strides);
+    EXPECT_LE(s.stride_mae_s, kStrideMaeS);
+}
+
 class GaitCli : public ::testing::Test {
   protected:
     void SetUp() override {
@@ -228,17 +244,7 @@ TEST_F(GaitCli, WalksAtFiveSpeedsMatchTheGeneratorsTruth) {
         const auto detected = kinelog::host::read_gait_events_csv(out + "/events.csv");
         const Score s = score(truth, detected, kStand, kStand + kRamp, kDuration - 1.0);
         print_score(std::to_string(speed).substr(0, 3).c_str(), s);
-        EXPECT_GE(s.ic.found_fraction(), kMinFound);
-        EXPECT_GE(s.fc.found_fraction(), kMinFound);
-        EXPECT_LE(s.ic.false_fraction(), kMaxFalse);
-        EXPECT_LE(s.fc.false_fraction(), kMaxFalse);
-        EXPECT_LE(percentile(s.ic.abs_error_s, 0.5), kIcMedianS);
-        EXPECT_LE(percentile(s.ic.abs_error_s, 0.95), kIcP95S);
-        EXPECT_LE(percentile(s.fc.abs_error_s, 0.5), kFcMedianS);
-        EXPECT_LE(percentile(s.fc.abs_error_s, 0.95), kFcP95S);
-        EXPECT_EQ(s.during_standing, 0u);
-        EXPECT_GT(s.strides_compared, 40u);
-        EXPECT_LE(s.stride_mae_s, kStrideMaeS);
+        expect_acceptance(s, 40);
         // The stride table: the binding header, one walking bout, strides of about the model's
         // length.
         const std::string strides = read_text(out + "/strides.csv");
@@ -370,15 +376,5 @@ TEST_F(GaitCli, OneHourMixMatchesTheGeneratorsTruth) {
     const auto detected = kinelog::host::read_gait_events_csv(path("gait/events.csv"));
     const Score s = score(truth, detected, rules);
     print_score("1-hour mix", s);
-    EXPECT_GE(s.ic.found_fraction(), kMinFound);
-    EXPECT_GE(s.fc.found_fraction(), kMinFound);
-    EXPECT_LE(s.ic.false_fraction(), kMaxFalse);
-    EXPECT_LE(s.fc.false_fraction(), kMaxFalse);
-    EXPECT_LE(percentile(s.ic.abs_error_s, 0.5), kIcMedianS);
-    EXPECT_LE(percentile(s.ic.abs_error_s, 0.95), kIcP95S);
-    EXPECT_LE(percentile(s.fc.abs_error_s, 0.5), kFcMedianS);
-    EXPECT_LE(percentile(s.fc.abs_error_s, 0.95), kFcP95S);
-    EXPECT_EQ(s.during_standing, 0u);
-    EXPECT_GT(s.strides_compared, 1000u);
-    EXPECT_LE(s.stride_mae_s, kStrideMaeS);
+    expect_acceptance(s, 1000);
 }

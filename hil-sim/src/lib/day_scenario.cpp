@@ -25,17 +25,6 @@ Jet bump(double t, double t0, double duration) {
             384.0 * u * v * (1.0 - 5.0 * u + 5.0 * u * u) / (duration * duration)};
 }
 
-// The foot on the ground: the knee and the hip move with the segments about the ankle.
-BodyState foot_on_ground(const Jet& shank, const Jet& thigh, const BodyGeometry& body) {
-    BodyState s;
-    s.shank = {shank.value, shank.d1, shank.d2};
-    s.thigh = {thigh.value, thigh.d1, thigh.d2};
-    s.knee_acc = proximal_acc(s.shank, body.shank_length_m);
-    const Vec2 rel = proximal_acc(s.thigh, body.thigh_length_m);
-    s.hip_acc = {s.knee_acc.x + rel.x, s.knee_acc.y + rel.y};
-    return s;
-}
-
 WalkTiming timing_of(const DaySegment& s, double ramp_s) {
     WalkTiming w;
     w.speed_kmh = s.speed_kmh;

@@ -249,6 +249,10 @@ BodyState quiet_standing_state(double t, const BodyGeometry& body, const Jet& en
     const Jet thigh =
         product(envelope, {0.8 * (sh0.value + sh1.value) + th1.value,
                            0.8 * (sh0.d1 + sh1.d1) + th1.d1, 0.8 * (sh0.d2 + sh1.d2) + th1.d2});
+    return foot_on_ground(shank, thigh, body);
+}
+
+BodyState foot_on_ground(const Jet& shank, const Jet& thigh, const BodyGeometry& body) {
     BodyState s;
     s.shank = {shank.value, shank.d1, shank.d2};
     s.thigh = {thigh.value, thigh.d1, thigh.d2};

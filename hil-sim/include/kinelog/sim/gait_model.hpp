@@ -150,6 +150,10 @@ AxisForce specific_force(const SegmentMotion& m, Vec2 a0, double r_m, double g);
 /// sitting with the foot on the ground): proximal = distal + length u_r.
 Vec2 proximal_acc(const SegmentMotion& m, double length);
 
+/// The body with the foot on the ground (the ankle fixed): the segments' angles as given
+/// (value and derivatives), the knee and the hip moving with them about the ankle.
+BodyState foot_on_ground(const Jet& shank, const Jet& thigh, const BodyGeometry& body);
+
 /// Quiet standing: the ankle fixed, shank and thigh swaying by sums of sines about upright
 /// (docs/simulated-subject.md), the sway multiplied by `envelope` (its value and
 /// derivatives: 1 is the full sway, a smoothstep fades it in or out).
